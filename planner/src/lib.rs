@@ -1,0 +1,6 @@
+//! Homeward planner: the physics and planning of a return-to-point balloon flight.
+//!
+//! Invariant: this crate does no I/O and needs no threads or async runtime, so it runs
+//! the same in the server, in the `homeward` CLI and in the wasm console.
+
+pub mod atmosphere;
