@@ -4,3 +4,5 @@
 //! the same in the server, in the `homeward` CLI and in the wasm console.
 
 pub mod atmosphere;
+pub mod sim;
+pub mod wind;
