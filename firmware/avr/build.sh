@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Builds the autopilot for both chips and the simavr harness, then prints the budgets:
+# flash and static SRAM (avr-size) and the guidance-step cycle count measured in the emulator.
+# Outputs: target/firmware/homeward-atmega2560.elf, homeward-atmega1280.elf, simavr-harness
+# (relative to the repository root). Exits non-zero on any failure or a blown 1280 budget.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+out="$root/target/firmware"
+mkdir -p "$out"
+
+# Route: rustup nightly with rust-src (preferred), else Debian rustc-web with RUSTC_BOOTSTRAP.
+if [ -d "$(rustc +nightly --print sysroot 2>/dev/null)/lib/rustlib/src/rust/library/core" ]; then
+  cargo_cmd=(cargo +nightly)
+  route="rustup nightly"
+else
+  cargo_cmd=(env RUSTC=/usr/bin/rustc RUSTDOC=/usr/bin/rustdoc RUSTC_BOOTSTRAP=1 /usr/bin/cargo)
+  route="Debian rustc-web (RUSTC_BOOTSTRAP)"
+fi
+echo "firmware: building with $route"
+
+for mcu in atmega2560 atmega1280; do
+  # One target dir per chip: the rustflags differ, so sharing one would rebuild every time.
+  (cd "$here" && "${cargo_cmd[@]}" build --release --quiet \
+      --config "build.rustflags=[\"-C\",\"target-cpu=$mcu\"]" \
+      --target-dir "$here/target/$mcu")
+  elf="$here/target/$mcu/avr-none/release/homeward-avr.elf"
+  if ! cmp -s "$elf" "$out/homeward-$mcu.elf"; then cp "$elf" "$out/homeward-$mcu.elf"; fi
+done
+
+harness="$out/simavr-harness"
+if [ ! -x "$harness" ] || [ "$here/../sim/harness.c" -nt "$harness" ]; then
+  # shellcheck disable=SC2046
+  gcc -O2 -Wall -o "$harness" "$here/../sim/harness.c" $(pkg-config --cflags --libs simavr)
+fi
+
+# Budgets (hard limits from issue 5, checked on the ATmega1280 build).
+flash_max=65536
+sram_max=4096
+step_max_cycles=32000 # 2 ms at 16 MHz
+status=0
+printf '%-11s %12s %12s %18s %18s\n' chip "flash (B)" "SRAM (B)" "step median (cyc)" "step max (cyc)"
+for mcu in atmega2560 atmega1280; do
+  elf="$out/homeward-$mcu.elf"
+  # avr-size (Berkeley): flash = text + data (initialisers live in flash), static SRAM = data + bss.
+  read -r text data bss _ < <(avr-size "$elf" | awk 'NR == 2')
+  flash=$((text + data))
+  sram=$((data + bss))
+  steps="$("$harness" "$mcu" "$elf" 6 --gps "$here/../sim/bench-nmea.txt" | awk '$1 == "step" { print $3 }' | sort -n)"
+  if [ -z "$steps" ]; then
+    # Walking skeleton: the guidance loop is not wired yet, so there is no step to time.
+    printf '%-11s %12d %12d %18s %18s\n' "$mcu" "$flash" "$sram" n/a n/a
+    continue
+  fi
+  n=$(echo "$steps" | wc -l)
+  median=$(echo "$steps" | sed -n "$(((n + 1) / 2))p")
+  max=$(echo "$steps" | tail -n 1)
+  printf '%-11s %12d %12d %18d %18d   (%d steps = %.3f ms max at 16 MHz)\n' \
+    "$mcu" "$flash" "$sram" "$median" "$max" "$n" "$(awk "BEGIN { print $max / 16000 }")"
+  if [ "$mcu" = atmega1280 ]; then
+    if [ "$flash" -gt "$flash_max" ]; then echo "firmware: flash $flash B > $flash_max B budget" >&2; status=1; fi
+    if [ "$sram" -gt "$sram_max" ]; then echo "firmware: static SRAM $sram B > $sram_max B budget" >&2; status=1; fi
+    if [ "$max" -gt "$step_max_cycles" ]; then echo "firmware: guidance step $max cycles > $step_max_cycles" >&2; status=1; fi
+  fi
+done
+exit $status

@@ -1,0 +1,76 @@
+//! Single-producer single-consumer byte ring shared between an ISR and the main loop.
+
+use core::cell::UnsafeCell;
+use core::sync::atomic::{compiler_fence, Ordering};
+
+/// 2^N-byte ring; indices are u8 so reads and writes of them are atomic on the AVR.
+pub struct Ring<const N: usize> {
+    buf: UnsafeCell<[u8; N]>,
+    head: UnsafeCell<u8>,
+    tail: UnsafeCell<u8>,
+    dropped: UnsafeCell<u16>,
+}
+
+// SAFETY: one side only writes `head` (producer), the other only `tail` (consumer); u8 access is atomic.
+unsafe impl<const N: usize> Sync for Ring<N> {}
+
+impl<const N: usize> Ring<N> {
+    const MASK: u8 = (N - 1) as u8;
+
+    pub const fn new() -> Self {
+        Ring {
+            buf: UnsafeCell::new([0; N]),
+            head: UnsafeCell::new(0),
+            tail: UnsafeCell::new(0),
+            dropped: UnsafeCell::new(0),
+        }
+    }
+
+    /// Producer side: false (and counted) when full.
+    pub fn push(&self, b: u8) -> bool {
+        // SAFETY: see the Sync impl.
+        unsafe {
+            let head = core::ptr::read_volatile(self.head.get());
+            let next = head.wrapping_add(1) & Self::MASK;
+            if next == core::ptr::read_volatile(self.tail.get()) {
+                let d = self.dropped.get();
+                *d = (*d).saturating_add(1);
+                return false;
+            }
+            (*self.buf.get())[head as usize] = b;
+            compiler_fence(Ordering::SeqCst);
+            core::ptr::write_volatile(self.head.get(), next);
+            true
+        }
+    }
+
+    /// True when a push would fail.
+    pub fn is_full(&self) -> bool {
+        // SAFETY: see the Sync impl.
+        unsafe {
+            let head = core::ptr::read_volatile(self.head.get());
+            head.wrapping_add(1) & Self::MASK == core::ptr::read_volatile(self.tail.get())
+        }
+    }
+
+    /// Consumer side.
+    pub fn pop(&self) -> Option<u8> {
+        // SAFETY: see the Sync impl.
+        unsafe {
+            let tail = core::ptr::read_volatile(self.tail.get());
+            if tail == core::ptr::read_volatile(self.head.get()) {
+                return None;
+            }
+            let b = (*self.buf.get())[tail as usize];
+            compiler_fence(Ordering::SeqCst);
+            core::ptr::write_volatile(self.tail.get(), tail.wrapping_add(1) & Self::MASK);
+            Some(b)
+        }
+    }
+
+    /// Bytes lost because the ring was full (RX overruns).
+    pub fn dropped(&self) -> u16 {
+        // SAFETY: a torn read of a diagnostic counter is harmless.
+        unsafe { core::ptr::read_volatile(self.dropped.get()) }
+    }
+}

@@ -1,0 +1,110 @@
+//! Interrupt-driven USART0 (MAVLink link) and USART1 (GPS), 8N1, double speed (U2X).
+
+use super::ring::Ring;
+use super::{rd, wr, F_CPU_HZ};
+
+/// Register block of one USART (UCSRnA at `base`, then B, C, _, UBRRnL, UBRRnH, UDRn).
+pub struct Usart {
+    base: usize,
+    rx: &'static Ring<128>,
+    tx: &'static Ring<256>,
+}
+
+const RXC: u8 = 1 << 7;
+const U2X: u8 = 1 << 1;
+const RXCIE: u8 = 1 << 7;
+const UDRIE: u8 = 1 << 5;
+const RXEN: u8 = 1 << 4;
+const TXEN: u8 = 1 << 3;
+
+static RX0: Ring<128> = Ring::new();
+static TX0: Ring<256> = Ring::new();
+static RX1: Ring<128> = Ring::new();
+static TX1: Ring<256> = Ring::new();
+
+/// USART0: the telemetry/command link (FTDI header / radio).
+pub static USART0: Usart = Usart {
+    base: 0xC0,
+    rx: &RX0,
+    tx: &TX0,
+};
+/// USART1: the GPS.
+pub static USART1: Usart = Usart {
+    base: 0xC8,
+    rx: &RX1,
+    tx: &TX1,
+};
+
+impl Usart {
+    pub fn init(&self, baud: u32) {
+        let ubrr = ((F_CPU_HZ + 4 * baud) / (8 * baud) - 1) as u16; // round(F / 8 / baud) - 1
+        wr(self.base, U2X);
+        wr(self.base + 5, (ubrr >> 8) as u8);
+        wr(self.base + 4, ubrr as u8);
+        wr(self.base + 2, 0x06); // 8 data bits, no parity, 1 stop
+        wr(self.base + 1, RXCIE | RXEN | TXEN);
+    }
+
+    /// Next received byte, if any.
+    pub fn read(&self) -> Option<u8> {
+        self.rx.pop()
+    }
+
+    /// RX bytes lost to a full ring.
+    pub fn overruns(&self) -> u16 {
+        self.rx.dropped()
+    }
+
+    /// Queues bytes, waiting while the TX ring is full (the UDRE ISR drains it).
+    pub fn write(&self, bytes: &[u8]) {
+        for &b in bytes {
+            while !self.tx.push_no_count(b) {}
+            wr(self.base + 1, rd(self.base + 1) | UDRIE);
+        }
+    }
+
+    fn on_rx(&self) {
+        while rd(self.base) & RXC != 0 {
+            let b = rd(self.base + 6);
+            self.rx.push(b);
+        }
+    }
+
+    fn on_udre(&self) {
+        match self.tx.pop() {
+            Some(b) => wr(self.base + 6, b),
+            None => wr(self.base + 1, rd(self.base + 1) & !UDRIE),
+        }
+    }
+}
+
+impl<const N: usize> Ring<N> {
+    /// Producer push for TX, where "full" means wait, not loss.
+    fn push_no_count(&self, b: u8) -> bool {
+        if self.is_full() {
+            return false;
+        }
+        self.push(b)
+    }
+}
+
+/// USART0_RX.
+#[no_mangle]
+pub unsafe extern "avr-interrupt" fn __vector_25() {
+    USART0.on_rx();
+}
+/// USART0_UDRE.
+#[no_mangle]
+pub unsafe extern "avr-interrupt" fn __vector_26() {
+    USART0.on_udre();
+}
+/// USART1_RX.
+#[no_mangle]
+pub unsafe extern "avr-interrupt" fn __vector_36() {
+    USART1.on_rx();
+}
+/// USART1_UDRE.
+#[no_mangle]
+pub unsafe extern "avr-interrupt" fn __vector_37() {
+    USART1.on_udre();
+}

@@ -1,0 +1,249 @@
+//! MAVLink 2 framing: encode a payload into a frame, and a byte-at-a-time parser that checks the CRC.
+
+use super::crc::Crc16;
+
+/// First byte of every MAVLink 2 frame.
+pub const STX_V2: u8 = 0xFD;
+/// Header (without STX) length: len, incompat, compat, seq, sysid, compid, msgid[3].
+const HEADER_LEN: usize = 9;
+/// Largest payload we ever send or accept (STATUSTEXT: 54 B). Longer frames are skipped whole.
+pub const MAX_PAYLOAD: usize = 56;
+/// Largest frame we ever build: STX + header + payload + CRC.
+pub const MAX_FRAME: usize = 1 + HEADER_LEN + MAX_PAYLOAD + 2;
+/// Incompatibility flag: the frame carries a 13-byte signature after the CRC.
+const INCOMPAT_SIGNED: u8 = 0x01;
+const SIGNATURE_LEN: usize = 13;
+
+/// A message type of our dialect subset: id, CRC_EXTRA seed and its little-endian wire form.
+pub trait Message: Sized {
+    const ID: u32;
+    const CRC_EXTRA: u8;
+    /// Full payload length (including the extension fields we fill).
+    const LEN: usize;
+    /// Writes the full `LEN`-byte payload.
+    fn encode(&self, payload: &mut [u8]);
+    /// Reads a payload already zero-extended to `LEN` (MAVLink 2 truncates trailing zeros).
+    fn decode(payload: &[u8]) -> Self;
+}
+
+/// Builds outgoing frames with our system/component id and a running sequence number.
+#[derive(Debug)]
+pub struct FrameWriter {
+    pub sysid: u8,
+    pub compid: u8,
+    seq: u8,
+}
+
+impl FrameWriter {
+    pub const fn new(sysid: u8, compid: u8) -> Self {
+        FrameWriter {
+            sysid,
+            compid,
+            seq: 0,
+        }
+    }
+
+    /// Encodes `msg` into `out` and returns the frame length. Trailing zero payload bytes are
+    /// dropped as MAVLink 2 requires (keeping at least one byte).
+    pub fn write<M: Message>(&mut self, msg: &M, out: &mut [u8; MAX_FRAME]) -> usize {
+        let mut payload = [0u8; MAX_PAYLOAD];
+        msg.encode(&mut payload[..M::LEN]);
+        let mut len = M::LEN;
+        while len > 1 && payload[len - 1] == 0 {
+            len -= 1;
+        }
+        out[0] = STX_V2;
+        out[1] = len as u8;
+        out[2] = 0; // incompat flags: unsigned
+        out[3] = 0; // compat flags
+        out[4] = self.seq;
+        out[5] = self.sysid;
+        out[6] = self.compid;
+        out[7] = M::ID as u8;
+        out[8] = (M::ID >> 8) as u8;
+        out[9] = (M::ID >> 16) as u8;
+        out[10..10 + len].copy_from_slice(&payload[..len]);
+        let mut crc = Crc16::new();
+        crc.push_all(&out[1..10 + len]);
+        crc.push(M::CRC_EXTRA);
+        let c = crc.value();
+        out[10 + len] = c as u8;
+        out[11 + len] = (c >> 8) as u8;
+        self.seq = self.seq.wrapping_add(1);
+        11 + len + 1
+    }
+}
+
+/// A received frame whose CRC checked out; `payload` is zero-extended past `len`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RxFrame {
+    pub msgid: u32,
+    pub sysid: u8,
+    pub compid: u8,
+    pub seq: u8,
+    pub len: u8,
+    pub payload: [u8; MAX_PAYLOAD],
+}
+
+impl RxFrame {
+    /// Decodes the payload as `M` when the id matches.
+    pub fn decode<M: Message>(&self) -> Option<M> {
+        if self.msgid == M::ID {
+            Some(M::decode(&self.payload[..M::LEN]))
+        } else {
+            None
+        }
+    }
+}
+
+/// Why a frame was thrown away (each is counted by the link's error counters).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drop {
+    /// CRC mismatch: corrupted on the wire.
+    BadCrc,
+    /// A message id outside our dialect subset (its CRC cannot be checked without CRC_EXTRA).
+    Unknown,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum State {
+    Idle,
+    Header,
+    Payload,
+    Crc1,
+    Crc2,
+    Signature,
+}
+
+/// Byte-wise MAVLink 2 parser. MAVLink 1 frames (0xFE) are ignored like line noise.
+#[derive(Debug)]
+pub struct FrameParser {
+    state: State,
+    header: [u8; HEADER_LEN],
+    idx: usize,
+    payload: [u8; MAX_PAYLOAD],
+    crc: Crc16,
+    crc_lo: u8,
+    skip: usize,
+    pending: Option<Result<(), Drop>>,
+}
+
+impl Default for FrameParser {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl FrameParser {
+    pub const fn new() -> Self {
+        FrameParser {
+            state: State::Idle,
+            header: [0; HEADER_LEN],
+            idx: 0,
+            payload: [0; MAX_PAYLOAD],
+            crc: Crc16::new(),
+            crc_lo: 0,
+            skip: 0,
+            pending: None,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.header[0] as usize
+    }
+
+    fn msgid(&self) -> u32 {
+        self.header[6] as u32 | (self.header[7] as u32) << 8 | (self.header[8] as u32) << 16
+    }
+
+    /// Feeds one byte. `crc_extra` maps a message id to its CRC_EXTRA (None: not in our subset).
+    /// Returns a checked frame, or the reason one was dropped, when a frame ends on this byte.
+    pub fn push(
+        &mut self,
+        byte: u8,
+        crc_extra: impl Fn(u32) -> Option<u8>,
+    ) -> Option<Result<RxFrame, Drop>> {
+        match self.state {
+            State::Idle => {
+                if byte == STX_V2 {
+                    self.state = State::Header;
+                    self.idx = 0;
+                    self.crc = Crc16::new();
+                }
+            }
+            State::Header => {
+                self.header[self.idx] = byte;
+                self.crc.push(byte);
+                self.idx += 1;
+                if self.idx == HEADER_LEN {
+                    self.idx = 0;
+                    self.payload = [0; MAX_PAYLOAD];
+                    self.state = if self.len() == 0 {
+                        State::Crc1
+                    } else {
+                        State::Payload
+                    };
+                }
+            }
+            State::Payload => {
+                if self.idx < MAX_PAYLOAD {
+                    self.payload[self.idx] = byte;
+                }
+                self.crc.push(byte);
+                self.idx += 1;
+                if self.idx == self.len() {
+                    self.state = State::Crc1;
+                }
+            }
+            State::Crc1 => {
+                self.crc_lo = byte;
+                self.state = State::Crc2;
+            }
+            State::Crc2 => {
+                let got = self.crc_lo as u16 | (byte as u16) << 8;
+                let verdict = match crc_extra(self.msgid()) {
+                    Some(_) if self.len() > MAX_PAYLOAD => Err(Drop::Unknown),
+                    Some(extra) => {
+                        let mut c = self.crc;
+                        c.push(extra);
+                        if c.value() == got {
+                            Ok(())
+                        } else {
+                            Err(Drop::BadCrc)
+                        }
+                    }
+                    None => Err(Drop::Unknown),
+                };
+                if self.header[1] & INCOMPAT_SIGNED != 0 {
+                    // Deliver after the signature so its bytes are not mistaken for a new frame.
+                    self.pending = Some(verdict);
+                    self.skip = SIGNATURE_LEN;
+                    self.state = State::Signature;
+                    return None;
+                }
+                self.state = State::Idle;
+                return Some(self.finish(verdict));
+            }
+            State::Signature => {
+                self.skip -= 1;
+                if self.skip == 0 {
+                    self.state = State::Idle;
+                    let verdict = self.pending.take().unwrap_or(Err(Drop::Unknown));
+                    return Some(self.finish(verdict));
+                }
+            }
+        }
+        None
+    }
+
+    fn finish(&self, verdict: Result<(), Drop>) -> Result<RxFrame, Drop> {
+        verdict.map(|()| RxFrame {
+            msgid: self.msgid(),
+            sysid: self.header[4],
+            compid: self.header[5],
+            seq: self.header[3],
+            len: self.header[0],
+            payload: self.payload,
+        })
+    }
+}

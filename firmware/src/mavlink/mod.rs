@@ -1,0 +1,17 @@
+//! The MAVLink 2 subset Homeward speaks on USART0: hand-written from the `common.xml` layouts
+//! because the `mavlink` crate's generated dialect does not fit the 64 KiB flash budget.
+
+pub mod crc;
+pub mod frame;
+pub mod msg;
+mod wire;
+
+pub use frame::{FrameParser, FrameWriter, Message, RxFrame, MAX_FRAME};
+
+/// MAV_TYPE_PARAFOIL.
+pub const MAV_TYPE_PARAFOIL: u8 = 28;
+/// MAV_AUTOPILOT_GENERIC: we are not ArduPilot or PX4, so ground stations use generic handling.
+pub const MAV_AUTOPILOT_GENERIC: u8 = 0;
+/// Our system and component ids (MAV_COMP_ID_AUTOPILOT1).
+pub const SYSTEM_ID: u8 = 1;
+pub const COMPONENT_ID: u8 = 1;

@@ -1,0 +1,116 @@
+//! Shared plumbing of the emulator tests: locate the AVR build outputs, run the harness,
+//! decode the link with pymavlink.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub const CHIPS: [&str; 2] = ["atmega2560", "atmega1280"];
+
+/// Repository root (firmware/ is one level below it).
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("firmware/ has a parent")
+        .to_path_buf()
+}
+
+/// Path of a build output, failing loudly (never skipping) when build.sh has not run.
+pub fn artifact(name: &str) -> PathBuf {
+    let p = repo_root().join("target/firmware").join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: run `bash firmware/avr/build.sh` first (scripts/test.sh does)",
+        p.display()
+    );
+    p
+}
+
+pub fn elf(chip: &str) -> PathBuf {
+    artifact(&format!("homeward-{chip}.elf"))
+}
+
+/// A fresh scratch directory for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = repo_root()
+        .join("target/h-firmware-scratch")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create scratch dir");
+    d
+}
+
+/// Runs the harness; returns its stdout (event lines). Panics with its stderr on failure.
+pub fn run_harness(chip: &str, seconds: f64, args: &[&str]) -> String {
+    let out = Command::new(artifact("simavr-harness"))
+        .arg(chip)
+        .arg(elf(chip))
+        .arg(seconds.to_string())
+        .args(args)
+        .output()
+        .expect("start simavr-harness");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "harness failed on {chip}: {}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        stdout
+    );
+    stdout
+}
+
+/// One message as pymavlink decoded it.
+#[derive(Debug, Clone)]
+pub struct Decoded {
+    pub t_us: f64,
+    pub kind: String,
+    pub magic: u64,
+    pub src_system: u64,
+    pub src_component: u64,
+    pub fields: serde_json::Value,
+}
+
+/// Decodes a link log with pymavlink (the independent ground-station implementation).
+/// Returns the messages and pymavlink's receive-error count.
+pub fn decode_link_log(log: &Path) -> (Vec<Decoded>, u64) {
+    let script = repo_root().join("firmware/tests/mavlink_decode.py");
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg(log)
+        .output()
+        .expect("start python3 (pymavlink decoder)");
+    assert!(
+        out.status.success(),
+        "pymavlink decoder failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut msgs = Vec::new();
+    let mut errors = 0;
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("decoder prints JSON lines");
+        if let Some(s) = v.get("summary") {
+            errors = s["receive_errors"].as_u64().unwrap_or(0);
+            continue;
+        }
+        msgs.push(Decoded {
+            t_us: v["t_us"].as_f64().unwrap_or(f64::NAN),
+            kind: v["type"].as_str().unwrap_or("").to_string(),
+            magic: v["magic"].as_u64().unwrap_or(0),
+            src_system: v["srcSystem"].as_u64().unwrap_or(0),
+            src_component: v["srcComponent"].as_u64().unwrap_or(0),
+            fields: v["fields"].clone(),
+        });
+    }
+    (msgs, errors)
+}
+
+/// Harness event lines of one kind, split into fields after the kind.
+pub fn events<'a>(stdout: &'a str, kind: &str) -> Vec<Vec<&'a str>> {
+    stdout
+        .lines()
+        .filter_map(|l| {
+            let mut it = l.split_whitespace();
+            (it.next() == Some(kind)).then(|| it.collect())
+        })
+        .collect()
+}
