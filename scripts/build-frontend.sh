@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Builds the console into static/: the Yew app as wasm (pkg/), size-optimised with wasm-opt,
+# and Leaflet's files from its npm package (vendor/leaflet/). Prints the wasm size.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+cargo +stable build -q -p homeward-frontend --target wasm32-unknown-unknown --profile wasm-release
+wasm=target/wasm32-unknown-unknown/wasm-release/homeward-frontend.wasm
+rm -rf static/pkg && mkdir -p static/pkg
+wasm-bindgen --target web --no-typescript --out-dir static/pkg "$wasm"
+raw=$(stat -c %s static/pkg/homeward-frontend_bg.wasm)
+frontend/node_modules/.bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
+  --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue \
+  static/pkg/homeward-frontend_bg.wasm -o static/pkg/homeward-frontend_bg.wasm
+opt=$(stat -c %s static/pkg/homeward-frontend_bg.wasm)
+rm -rf static/vendor/leaflet && mkdir -p static/vendor
+cp -r frontend/node_modules/leaflet/dist static/vendor/leaflet
+gz=$(gzip -9c static/pkg/homeward-frontend_bg.wasm | wc -c)
+echo "console wasm: $opt bytes after wasm-opt -Oz (${raw} before, ${gz} gzipped; budget 1048576)"
+[ "$opt" -le 1048576 ] || { echo "console wasm exceeds the 1 MiB budget" >&2; exit 1; }

@@ -1,0 +1,22 @@
+//! The `homeward` subcommands other than serving: thin file-in/file-out glue over the
+//! planner and the simulator. Each module owns its subcommands.
+
+pub mod planner_cmds;
+pub mod sim_cmds;
+
+use clap::Subcommand;
+
+#[derive(Debug, Subcommand)]
+pub enum ToolCommand {
+    #[command(flatten)]
+    Planner(planner_cmds::PlannerCommand),
+    #[command(flatten)]
+    Sim(sim_cmds::SimCommand),
+}
+
+pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
+    match cmd {
+        ToolCommand::Planner(c) => planner_cmds::run(c),
+        ToolCommand::Sim(c) => sim_cmds::run(c),
+    }
+}

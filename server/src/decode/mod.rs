@@ -1,0 +1,3 @@
+//! Decoders: raw link records in, typed observations out. Pure, no I/O.
+
+pub mod nmea;

@@ -1,0 +1,283 @@
+//! NMEA 0183 → fixes, with the `nmea` crate doing sentence parsing and checksum checks.
+//!
+//! A receiver reports one epoch as several sentences (GGA for altitude, RMC for date,
+//! course and speed, VTG, GLL). [`NmeaDecoder`] merges the sentences that share a time
+//! of day into one [`Fix`], emitted as soon as both a GGA and an RMC of that epoch have
+//! arrived, or when the next epoch begins.
+
+use chrono::{NaiveDate, NaiveTime, TimeZone, Utc};
+use homeward_wire::Fix;
+use nmea::{sentences::FixType, ParseResult};
+
+const KNOTS_TO_MPS: f64 = 1852.0 / 3600.0;
+
+/// Per-link counters, shown to the user as link health.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NmeaStats {
+    pub lines: u64,
+    pub fixes: u64,
+    pub bad_checksum: u64,
+    /// Lines that are not well-formed NMEA (garbage, truncated, binary).
+    pub malformed: u64,
+    /// Valid sentences we do not use (GSV, GSA, proprietary...).
+    pub ignored: u64,
+}
+
+/// What one line turned out to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineKind {
+    Position,
+    Ignored,
+    BadChecksum,
+    Malformed,
+}
+
+#[derive(Debug, Default, Clone)]
+struct Epoch {
+    time: Option<NaiveTime>,
+    lat_deg: Option<f64>,
+    lon_deg: Option<f64>,
+    alt_m: Option<f64>,
+    course_deg: Option<f64>,
+    speed_mps: Option<f64>,
+    has_gga: bool,
+    has_rmc: bool,
+}
+
+/// Stateful decoder for one NMEA stream.
+#[derive(Debug, Default)]
+pub struct NmeaDecoder {
+    date: Option<NaiveDate>,
+    epoch: Option<Epoch>,
+    stats: NmeaStats,
+}
+
+impl NmeaDecoder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn stats(&self) -> NmeaStats {
+        self.stats
+    }
+
+    /// Feeds one line (with or without its CR LF). `received_at_ms` dates fixes until
+    /// an RMC has told us the date. Completed fixes are appended to `out`.
+    pub fn push_line(&mut self, line: &str, received_at_ms: i64, out: &mut Vec<Fix>) -> LineKind {
+        self.stats.lines += 1;
+        let line = line
+            .trim_end_matches(['\r', '\n'])
+            .trim_start_matches(|c: char| c != '$' && c != '!');
+        let before = out.len();
+        let kind = match nmea::parse_str(line) {
+            Ok(ParseResult::GGA(gga)) => {
+                let valid = !matches!(gga.fix_type, None | Some(FixType::Invalid));
+                self.sentence(gga.fix_time, received_at_ms, out, |e| {
+                    e.has_gga = true;
+                    if valid {
+                        e.lat_deg = gga.latitude.or(e.lat_deg);
+                        e.lon_deg = gga.longitude.or(e.lon_deg);
+                        e.alt_m = gga.altitude.map(f64::from);
+                    }
+                });
+                LineKind::Position
+            }
+            Ok(ParseResult::RMC(rmc)) => {
+                let valid = !matches!(
+                    rmc.status_of_fix,
+                    nmea::sentences::rmc::RmcStatusOfFix::Invalid
+                );
+                if let Some(date) = rmc.fix_date {
+                    self.date = Some(date);
+                }
+                self.sentence(rmc.fix_time, received_at_ms, out, |e| {
+                    e.has_rmc = true;
+                    if valid {
+                        e.lat_deg = e.lat_deg.or(rmc.lat);
+                        e.lon_deg = e.lon_deg.or(rmc.lon);
+                        e.course_deg = rmc.true_course.map(f64::from);
+                        e.speed_mps = rmc.speed_over_ground.map(|kn| f64::from(kn) * KNOTS_TO_MPS);
+                    }
+                });
+                LineKind::Position
+            }
+            Ok(ParseResult::GLL(gll)) => {
+                let valid = gll.valid;
+                self.sentence(gll.fix_time, received_at_ms, out, |e| {
+                    if valid {
+                        e.lat_deg = e.lat_deg.or(gll.latitude);
+                        e.lon_deg = e.lon_deg.or(gll.longitude);
+                    }
+                });
+                LineKind::Position
+            }
+            Ok(ParseResult::VTG(vtg)) => {
+                // VTG carries no time: it belongs to the epoch in progress.
+                if let Some(e) = self.epoch.as_mut() {
+                    e.course_deg = e.course_deg.or(vtg.true_course.map(f64::from));
+                    e.speed_mps = e
+                        .speed_mps
+                        .or(vtg.speed_over_ground.map(|kn| f64::from(kn) * KNOTS_TO_MPS));
+                }
+                LineKind::Position
+            }
+            Ok(_) => LineKind::Ignored,
+            Err(nmea::Error::ChecksumMismatch { .. }) => LineKind::BadChecksum,
+            Err(
+                nmea::Error::Unknown(_)
+                | nmea::Error::Unsupported(_)
+                | nmea::Error::DisabledSentence,
+            ) => LineKind::Ignored,
+            Err(_) => LineKind::Malformed,
+        };
+        match kind {
+            LineKind::Ignored => self.stats.ignored += 1,
+            LineKind::BadChecksum => self.stats.bad_checksum += 1,
+            LineKind::Malformed => self.stats.malformed += 1,
+            LineKind::Position => {}
+        }
+        self.stats.fixes += (out.len() - before) as u64;
+        kind
+    }
+
+    /// Emits whatever the epoch in progress holds (end of stream).
+    pub fn flush(&mut self, received_at_ms: i64, out: &mut Vec<Fix>) {
+        if let Some(e) = self.epoch.take() {
+            let before = out.len();
+            self.emit(e, received_at_ms, out);
+            self.stats.fixes += (out.len() - before) as u64;
+        }
+    }
+
+    /// Merges one timed sentence into its epoch, flushing the previous epoch first
+    /// when the time of day changed.
+    fn sentence(
+        &mut self,
+        time: Option<NaiveTime>,
+        received_at_ms: i64,
+        out: &mut Vec<Fix>,
+        fill: impl FnOnce(&mut Epoch),
+    ) {
+        if let Some(e) = &self.epoch {
+            if e.time != time {
+                let done = self.epoch.take().unwrap_or_default();
+                self.emit(done, received_at_ms, out);
+            }
+        }
+        let e = self.epoch.get_or_insert_with(|| Epoch {
+            time,
+            ..Epoch::default()
+        });
+        fill(e);
+        if e.has_gga && e.has_rmc {
+            let done = self.epoch.take().unwrap_or_default();
+            self.emit(done, received_at_ms, out);
+        }
+    }
+
+    fn emit(&self, e: Epoch, received_at_ms: i64, out: &mut Vec<Fix>) {
+        let (Some(lat_deg), Some(lon_deg)) = (e.lat_deg, e.lon_deg) else {
+            return;
+        };
+        let time_ms = match e.time {
+            Some(t) => {
+                let date = self.date.unwrap_or_else(|| {
+                    Utc.timestamp_millis_opt(received_at_ms)
+                        .single()
+                        .unwrap_or_default()
+                        .date_naive()
+                });
+                date.and_time(t).and_utc().timestamp_millis()
+            }
+            None => received_at_ms,
+        };
+        out.push(Fix {
+            time_ms,
+            lat_deg,
+            lon_deg,
+            alt_m: e.alt_m,
+            course_deg: e.course_deg,
+            speed_mps: e.speed_mps,
+        });
+    }
+}
+
+/// Appends `*hh` and CR LF to a sentence body such as `$GPGGA,...`: for generators and tests.
+pub fn with_checksum(body: &str) -> String {
+    let sum = body
+        .trim_start_matches('$')
+        .bytes()
+        .fold(0u8, |acc, b| acc ^ b);
+    format!("{body}*{sum:02X}\r\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GGA: &str = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47";
+    const RMC: &str = "$GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W*6A";
+
+    fn decode(lines: &[&str]) -> (Vec<Fix>, NmeaDecoder) {
+        let mut d = NmeaDecoder::new();
+        let mut out = Vec::new();
+        for l in lines {
+            d.push_line(l, 0, &mut out);
+        }
+        (out, d)
+    }
+
+    #[test]
+    fn gga_and_rmc_of_one_epoch_make_one_fix_with_date_course_and_speed() {
+        let (fixes, d) = decode(&[GGA, RMC]);
+        assert_eq!(fixes.len(), 1);
+        let f = &fixes[0];
+        assert!((f.lat_deg - (48.0 + 7.038 / 60.0)).abs() < 1e-9);
+        assert!((f.lon_deg - (11.0 + 31.0 / 60.0)).abs() < 1e-9);
+        assert!((f.alt_m.unwrap() - 545.4).abs() < 1e-3);
+        assert!((f.course_deg.unwrap() - 84.4).abs() < 1e-4);
+        assert!((f.speed_mps.unwrap() - 22.4 * 0.514_444).abs() < 1e-3);
+        // 1994-03-23 12:35:19 UTC
+        assert_eq!(f.time_ms, 764_426_119_000);
+        assert_eq!(d.stats().fixes, 1);
+    }
+
+    #[test]
+    fn a_corrupted_sentence_is_counted_and_never_becomes_a_fix() {
+        let bad = GGA.replace("545.4", "945.4");
+        let (fixes, d) = decode(&[&bad]);
+        assert!(fixes.is_empty());
+        assert_eq!(d.stats().bad_checksum, 1);
+    }
+
+    #[test]
+    fn garbage_and_binary_are_counted_as_malformed() {
+        let (fixes, d) = decode(&["\u{1}\u{2}xx", "$GPGGA,12", "hello"]);
+        assert!(fixes.is_empty());
+        assert_eq!(d.stats().malformed, 3);
+    }
+
+    #[test]
+    fn a_gga_alone_is_emitted_when_the_next_epoch_starts() {
+        let next = with_checksum("$GPGGA,123520,4807.038,N,01131.000,E,1,08,0.9,546.4,M,46.9,M,,");
+        let (fixes, _) = decode(&[GGA, next.trim_end()]);
+        assert_eq!(fixes.len(), 1);
+        assert_eq!(fixes[0].alt_m.map(|a| a.round()), Some(545.0));
+    }
+
+    #[test]
+    fn a_gga_without_a_fix_gives_no_position() {
+        let nofix = with_checksum("$GPGGA,123519,,,,,0,00,99.9,,M,,M,,");
+        let mut d = NmeaDecoder::new();
+        let mut out = Vec::new();
+        d.push_line(&nofix, 0, &mut out);
+        d.flush(0, &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn checksum_helper_matches_a_published_sentence() {
+        let body = GGA.split('*').next().unwrap();
+        assert_eq!(with_checksum(body).trim_end(), GGA);
+    }
+}

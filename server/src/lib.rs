@@ -1,0 +1,11 @@
+//! Homeward ground station. Data flows one way:
+//! links → decode → store → live / API → console.
+
+pub mod api;
+pub mod cli;
+pub mod decode;
+pub mod demo;
+pub mod links;
+pub mod live;
+pub mod serve;
+pub mod store;

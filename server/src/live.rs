@@ -1,0 +1,42 @@
+//! Live fan-out: every stored observation goes to every connected console.
+//!
+//! Messages are serialised once and shared, so a hundred consoles cost one encode.
+
+use std::sync::Arc;
+
+use homeward_wire::LiveMessage;
+use tokio::sync::broadcast;
+
+/// How many messages a slow console may fall behind before it skips ahead.
+const BACKLOG: usize = 4096;
+
+#[derive(Clone)]
+pub struct Hub {
+    tx: broadcast::Sender<Arc<str>>,
+}
+
+impl Default for Hub {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Hub {
+    pub fn new() -> Self {
+        Self {
+            tx: broadcast::channel(BACKLOG).0,
+        }
+    }
+
+    pub fn publish(&self, msg: &LiveMessage) {
+        match serde_json::to_string(msg) {
+            // No subscriber is not an error: nobody is watching yet.
+            Ok(json) => drop(self.tx.send(json.into())),
+            Err(e) => tracing::error!(error = %e, "cannot encode live message"),
+        }
+    }
+
+    pub fn subscribe(&self) -> broadcast::Receiver<Arc<str>> {
+        self.tx.subscribe()
+    }
+}
