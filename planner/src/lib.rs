@@ -4,5 +4,8 @@
 //! the same in the server, in the `homeward` CLI and in the wasm console.
 
 pub mod atmosphere;
+pub mod geo;
+pub mod line_error;
 pub mod sim;
+pub mod track;
 pub mod wind;

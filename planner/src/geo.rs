@@ -1,0 +1,98 @@
+//! Positions on the Earth: a local east/north plane for planning and great-circle
+//! distances for reporting misses. A sphere is plenty for the tens of km a flight spans.
+
+/// Mean Earth radius (IUGG), m.
+pub const EARTH_MEAN_RADIUS_M: f64 = 6_371_008.8;
+
+/// A point on the ground or in the air, degrees and metres above mean sea level.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GeoPoint {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    pub alt_m: f64,
+}
+
+/// Great-circle (haversine) distance between two points, m; altitude is ignored.
+pub fn ground_distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> f64 {
+    let (p1, p2) = (lat1_deg.to_radians(), lat2_deg.to_radians());
+    let dp = p2 - p1;
+    let dl = (lon2_deg - lon1_deg).to_radians();
+    let a = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+    2.0 * EARTH_MEAN_RADIUS_M * a.sqrt().min(1.0).asin()
+}
+
+/// Initial great-circle bearing from point 1 to point 2, degrees clockwise from north in [0, 360).
+pub fn bearing_deg(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> f64 {
+    let (p1, p2) = (lat1_deg.to_radians(), lat2_deg.to_radians());
+    let dl = (lon2_deg - lon1_deg).to_radians();
+    let y = dl.sin() * p2.cos();
+    let x = p1.cos() * p2.sin() - p1.sin() * p2.cos() * dl.cos();
+    y.atan2(x).to_degrees().rem_euclid(360.0)
+}
+
+/// A flat east/north plane tangent at an origin (equirectangular): exact enough over
+/// ~100 km, where the planner's regions live, and trivially invertible.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFrame {
+    pub origin_lat_deg: f64,
+    pub origin_lon_deg: f64,
+    cos_lat: f64,
+}
+
+impl LocalFrame {
+    pub fn new(origin_lat_deg: f64, origin_lon_deg: f64) -> Self {
+        Self {
+            origin_lat_deg,
+            origin_lon_deg,
+            cos_lat: origin_lat_deg.to_radians().cos(),
+        }
+    }
+
+    /// (east_m, north_m) of a latitude/longitude.
+    pub fn to_local(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
+        let dlon = wrap_lon_deg(lon_deg - self.origin_lon_deg);
+        let east_m = dlon.to_radians() * EARTH_MEAN_RADIUS_M * self.cos_lat;
+        let north_m = (lat_deg - self.origin_lat_deg).to_radians() * EARTH_MEAN_RADIUS_M;
+        (east_m, north_m)
+    }
+
+    /// (lat_deg, lon_deg) of a local (east_m, north_m).
+    pub fn to_geo(&self, east_m: f64, north_m: f64) -> (f64, f64) {
+        let lat = self.origin_lat_deg + (north_m / EARTH_MEAN_RADIUS_M).to_degrees();
+        let lon =
+            self.origin_lon_deg + (east_m / (EARTH_MEAN_RADIUS_M * self.cos_lat)).to_degrees();
+        (lat, wrap_lon_deg(lon))
+    }
+}
+
+/// Longitude wrapped into [−180, 180).
+pub fn wrap_lon_deg(lon_deg: f64) -> f64 {
+    (lon_deg + 180.0).rem_euclid(360.0) - 180.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_degree_of_latitude_is_about_111_km() {
+        let d = ground_distance_m(0.0, 0.0, 1.0, 0.0);
+        assert!((d - EARTH_MEAN_RADIUS_M * std::f64::consts::PI / 180.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bearing_east_along_equator_is_90() {
+        assert!((bearing_deg(0.0, 0.0, 0.0, 1.0) - 90.0).abs() < 1e-9);
+        assert!((bearing_deg(10.0, 0.0, 9.0, 0.0) - 180.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn local_frame_round_trips_and_matches_haversine_nearby() {
+        let f = LocalFrame::new(39.6, -104.0);
+        let (lat, lon) = f.to_geo(20_000.0, -15_000.0);
+        let (e, n) = f.to_local(lat, lon);
+        assert!((e - 20_000.0).abs() < 1e-6 && (n + 15_000.0).abs() < 1e-6);
+        let d = ground_distance_m(39.6, -104.0, lat, lon);
+        assert!((d - 25_000.0).abs() < 25.0, "{d}");
+    }
+}

@@ -1,0 +1,396 @@
+//! GFS forecast winds from a GRIB2 file: geopotential height (HGT) and the wind
+//! components UGRD/VGRD (velocity TOWARD east/north, m/s) on isobaric levels, one or
+//! more forecast hours.
+//!
+//! Interpolation follows the CUSF Tawhiri predictor: linear in time, latitude and
+//! longitude between the 8 surrounding grid values, which gives every pressure level a
+//! height at the query point; the two levels bracketing the altitude are found by that
+//! height and the components are interpolated linearly in height between them. The
+//! query altitude (geometric, as GPS gives it) is converted to geopotential first,
+//! because HGT is geopotential metres. Outside the levels the nearest level is held.
+//!
+//! NCEP packs UGRD and VGRD of a level into one GRIB message as two fields, so every
+//! field ("submessage") is read, not only the first of each message.
+
+use std::collections::BTreeMap;
+
+use grib::codetables::grib2::Table4_4;
+use grib::{Grib2SubmessageDecoder, LatLons, Name};
+use thiserror::Error;
+
+use super::{Wind, WindField};
+use crate::atmosphere::geopotential_m;
+
+/// GRIB2 code of an isobaric surface (level value in Pa).
+const ISOBARIC_SURFACE: u8 = 100;
+
+#[derive(Debug, Error)]
+pub enum GfsError {
+    #[error("not a readable GRIB2 file: {0}")]
+    Grib(String),
+    #[error("field {field}: {message}")]
+    Field { field: String, message: String },
+    #[error("no isobaric level has HGT, UGRD and VGRD for every forecast hour (found {found})")]
+    NoLevels { found: String },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Var {
+    Hgt = 0,
+    U = 1,
+    V = 2,
+}
+
+/// A regular latitude/longitude grid as the file scans it (i fastest).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Grid {
+    ni: usize,
+    nj: usize,
+    lat0_deg: f64,
+    dlat_deg: f64,
+    lon0_deg: f64,
+    dlon_deg: f64,
+    wraps: bool,
+}
+
+/// A GFS wind field read into memory.
+#[derive(Debug, Clone)]
+pub struct GfsWind {
+    grid: Grid,
+    /// Pressure levels, Pa, highest pressure (lowest altitude) first.
+    levels_pa: Vec<f64>,
+    /// Forecast hours after the run's reference time, ascending.
+    hours: Vec<f64>,
+    /// Values indexed `((hour * levels + level) * 3 + var) * points + j * ni + i`.
+    values: Vec<f32>,
+    run_unix_s: i64,
+    time_origin_unix_s: i64,
+}
+
+impl GfsWind {
+    /// Reads every HGT/UGRD/VGRD isobaric field of a GRIB2 file.
+    pub fn from_grib2(bytes: &[u8]) -> Result<Self, GfsError> {
+        let grib2 = grib::from_bytes(bytes).map_err(|e| GfsError::Grib(e.to_string()))?;
+        let mut fields: BTreeMap<(u32, i64, Var), Vec<f32>> = BTreeMap::new();
+        let mut grid: Option<Grid> = None;
+        let mut run_unix_s = None;
+        for ((msg, sub), submessage) in grib2.iter() {
+            let name = format!("{}.{}", msg + 1, sub + 1);
+            let field_err = |message: String| GfsError::Field {
+                field: name.clone(),
+                message,
+            };
+            if submessage.indicator().discipline != 0 {
+                continue;
+            }
+            let prod = submessage.prod_def();
+            let var = match (prod.parameter_category(), prod.parameter_number()) {
+                (Some(3), Some(5)) => Var::Hgt,
+                (Some(2), Some(2)) => Var::U,
+                (Some(2), Some(3)) => Var::V,
+                _ => continue,
+            };
+            let Some((surface, _)) = prod.fixed_surfaces() else {
+                continue;
+            };
+            if surface.surface_type != ISOBARIC_SURFACE {
+                continue;
+            }
+            let hour = match prod.forecast_time() {
+                Some(ft) if ft.unit == Name(Table4_4::Hour) => ft.value,
+                Some(ft) if ft.unit == Name(Table4_4::Minute) && ft.value % 60 == 0 => {
+                    ft.value / 60
+                }
+                other => {
+                    return Err(field_err(format!(
+                        "expected a forecast time in hours, found {other:?}"
+                    )))
+                }
+            };
+            if run_unix_s.is_none() {
+                let t = submessage.identification().ref_time_unchecked();
+                run_unix_s = Some(
+                    unix_seconds(t.year.into(), t.month.into(), t.day.into())
+                        + i64::from(t.hour) * 3600
+                        + i64::from(t.minute) * 60
+                        + i64::from(t.second),
+                );
+            }
+            if grid.is_none() {
+                let (ni, nj) = submessage
+                    .grid_shape()
+                    .map_err(|e| field_err(e.to_string()))?;
+                let latlons: Vec<(f64, f64)> = submessage
+                    .latlons()
+                    .map_err(|e| field_err(e.to_string()))?
+                    .collect();
+                grid = Some(regular_grid(ni, nj, &latlons).map_err(field_err)?);
+            }
+            let decoder =
+                Grib2SubmessageDecoder::from(submessage).map_err(|e| field_err(e.to_string()))?;
+            let values: Vec<f32> = decoder
+                .dispatch()
+                .map_err(|e| field_err(e.to_string()))?
+                .collect();
+            let g = grid.as_ref().map(|g| g.ni * g.nj).unwrap_or(0);
+            if values.len() != g {
+                return Err(field_err(format!(
+                    "expected {g} grid values, found {}",
+                    values.len()
+                )));
+            }
+            fields.insert((hour, surface.value().round() as i64, var), values);
+        }
+        let grid = grid.ok_or_else(|| GfsError::NoLevels {
+            found: "no HGT/UGRD/VGRD isobaric fields".into(),
+        })?;
+        let mut hours: Vec<u32> = fields.keys().map(|k| k.0).collect();
+        hours.dedup();
+        let mut levels: Vec<i64> = fields.keys().map(|k| k.1).collect();
+        levels.sort_unstable();
+        levels.dedup();
+        levels.retain(|&l| {
+            hours.iter().all(|&h| {
+                [Var::Hgt, Var::U, Var::V]
+                    .iter()
+                    .all(|&v| fields.contains_key(&(h, l, v)))
+            })
+        });
+        if levels.is_empty() {
+            return Err(GfsError::NoLevels {
+                found: format!("{} fields", fields.len()),
+            });
+        }
+        levels.reverse(); // highest pressure first
+        let mut values = Vec::with_capacity(hours.len() * levels.len() * 3 * grid.ni * grid.nj);
+        for &h in &hours {
+            for &l in &levels {
+                for v in [Var::Hgt, Var::U, Var::V] {
+                    values.extend_from_slice(&fields[&(h, l, v)]);
+                }
+            }
+        }
+        let run = run_unix_s.unwrap_or(0);
+        Ok(Self {
+            grid,
+            levels_pa: levels.iter().map(|&l| l as f64).collect(),
+            hours: hours.iter().map(|&h| f64::from(h)).collect(),
+            values,
+            run_unix_s: run,
+            time_origin_unix_s: run,
+        })
+    }
+
+    /// Makes `t_s` in [`WindField::wind_at`] count from this Unix time (e.g. the
+    /// launch) instead of from the model run's reference time.
+    pub fn with_time_origin_unix_s(mut self, unix_s: i64) -> Self {
+        self.time_origin_unix_s = unix_s;
+        self
+    }
+
+    /// The model run's reference time, Unix seconds.
+    pub fn run_unix_s(&self) -> i64 {
+        self.run_unix_s
+    }
+
+    pub fn levels_pa(&self) -> &[f64] {
+        &self.levels_pa
+    }
+
+    pub fn forecast_hours(&self) -> &[f64] {
+        &self.hours
+    }
+
+    /// The raw grid value of one variable at grid node (i, j), for checks.
+    fn node(&self, hour: usize, level: usize, var: Var, i: usize, j: usize) -> f64 {
+        let pts = self.grid.ni * self.grid.nj;
+        let base = ((hour * self.levels_pa.len() + level) * 3 + var as usize) * pts;
+        f64::from(self.values[base + j * self.grid.ni + i])
+    }
+
+    /// Geopotential height (m) and wind of a pressure level at a grid node.
+    pub fn node_level(
+        &self,
+        hour_index: usize,
+        level_index: usize,
+        i: usize,
+        j: usize,
+    ) -> (f64, Wind) {
+        (
+            self.node(hour_index, level_index, Var::Hgt, i, j),
+            Wind {
+                east_mps: self.node(hour_index, level_index, Var::U, i, j),
+                north_mps: self.node(hour_index, level_index, Var::V, i, j),
+            },
+        )
+    }
+
+    /// Latitude and longitude of grid node (i, j).
+    pub fn node_lat_lon(&self, i: usize, j: usize) -> (f64, f64) {
+        let g = &self.grid;
+        (
+            g.lat0_deg + j as f64 * g.dlat_deg,
+            g.lon0_deg + i as f64 * g.dlon_deg,
+        )
+    }
+
+    pub fn grid_shape(&self) -> (usize, usize) {
+        (self.grid.ni, self.grid.nj)
+    }
+
+    /// The 8 (time, lat, lon) corners around a query and their weights.
+    fn corners(&self, t_s: f64, lat_deg: f64, lon_deg: f64) -> [(usize, usize, f64); 8] {
+        let hour = (self.time_origin_unix_s - self.run_unix_s) as f64 / 3600.0 + t_s / 3600.0;
+        let (h0, h1, fh) = bracket(&self.hours, hour);
+        let g = &self.grid;
+        let fj = ((lat_deg - g.lat0_deg) / g.dlat_deg).clamp(0.0, (g.nj - 1) as f64);
+        let j0 = (fj.floor() as usize).min(g.nj.saturating_sub(2));
+        let wj = fj - j0 as f64;
+        let j1 = (j0 + 1).min(g.nj - 1);
+        let (i0, i1, wi) = if g.wraps {
+            let fi = ((lon_deg - g.lon0_deg) / g.dlon_deg).rem_euclid(g.ni as f64);
+            let i0 = (fi.floor() as usize) % g.ni;
+            (i0, (i0 + 1) % g.ni, fi - fi.floor())
+        } else {
+            let fi = ((lon_deg - g.lon0_deg).rem_euclid(360.0) / g.dlon_deg)
+                .clamp(0.0, (g.ni - 1) as f64);
+            let i0 = (fi.floor() as usize).min(g.ni.saturating_sub(2));
+            (i0, (i0 + 1).min(g.ni - 1), fi - i0 as f64)
+        };
+        let mut out = [(0, 0, 0.0); 8];
+        let mut k = 0;
+        for (h, wh) in [(h0, 1.0 - fh), (h1, fh)] {
+            for (j, wjj) in [(j0, 1.0 - wj), (j1, wj)] {
+                for (i, wii) in [(i0, 1.0 - wi), (i1, wi)] {
+                    out[k] = (h, j * g.ni + i, wh * wjj * wii);
+                    k += 1;
+                }
+            }
+        }
+        out
+    }
+
+    fn interp(&self, corners: &[(usize, usize, f64); 8], level: usize, var: Var) -> f64 {
+        let pts = self.grid.ni * self.grid.nj;
+        let nl = self.levels_pa.len();
+        corners
+            .iter()
+            .map(|&(h, p, w)| {
+                w * f64::from(self.values[((h * nl + level) * 3 + var as usize) * pts + p])
+            })
+            .sum()
+    }
+}
+
+impl WindField for GfsWind {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        let c = self.corners(t_s, lat_deg, lon_deg);
+        let h = geopotential_m(alt_m);
+        let nl = self.levels_pa.len();
+        let height = |l: usize| self.interp(&c, l, Var::Hgt);
+        let wind = |l: usize| Wind {
+            east_mps: self.interp(&c, l, Var::U),
+            north_mps: self.interp(&c, l, Var::V),
+        };
+        if nl == 1 || h <= height(0) {
+            return wind(0);
+        }
+        if h >= height(nl - 1) {
+            return wind(nl - 1);
+        }
+        // Binary search for the level pair bracketing h: heights rise with level index.
+        let (mut lo, mut hi) = (0, nl - 1);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if height(mid) <= h {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (h0, h1) = (height(lo), height(hi));
+        let f = if h1 > h0 { (h - h0) / (h1 - h0) } else { 0.0 };
+        wind(lo).lerp(wind(hi), f)
+    }
+}
+
+/// Index pair bracketing `x` in ascending `xs`, and the fraction between them (held at the ends).
+fn bracket(xs: &[f64], x: f64) -> (usize, usize, f64) {
+    let n = xs.len();
+    if n == 1 || x <= xs[0] {
+        return (0, 0, 0.0);
+    }
+    if x >= xs[n - 1] {
+        return (n - 1, n - 1, 0.0);
+    }
+    let i = xs.partition_point(|&v| v <= x);
+    (i - 1, i, (x - xs[i - 1]) / (xs[i] - xs[i - 1]))
+}
+
+/// Checks the grid is regular in latitude and longitude and returns its geometry.
+fn regular_grid(ni: usize, nj: usize, latlons: &[(f64, f64)]) -> Result<Grid, String> {
+    if ni < 2 || nj < 2 || latlons.len() != ni * nj {
+        return Err(format!(
+            "expected a regular lat/lon grid of at least 2×2, found {ni}×{nj} with {} points",
+            latlons.len()
+        ));
+    }
+    let (lat0, lon0) = latlons[0];
+    let dlon = (latlons[1].1 - lon0).rem_euclid(360.0);
+    let dlat = latlons[ni].0 - lat0;
+    let regular = latlons
+        .iter()
+        .enumerate()
+        .step_by(97)
+        .all(|(k, &(lat, lon))| {
+            let (i, j) = (k % ni, k / ni);
+            (lat - (lat0 + j as f64 * dlat)).abs() < 1e-6
+                && ((lon - (lon0 + i as f64 * dlon)).rem_euclid(360.0) < 1e-6
+                    || (lon - (lon0 + i as f64 * dlon)).rem_euclid(360.0) > 360.0 - 1e-6)
+        });
+    if !regular || dlon == 0.0 || dlat == 0.0 {
+        return Err(
+            "expected a regular latitude/longitude grid scanned along longitude first".into(),
+        );
+    }
+    Ok(Grid {
+        ni,
+        nj,
+        lat0_deg: lat0,
+        dlat_deg: dlat,
+        lon0_deg: lon0,
+        dlon_deg: dlon,
+        wraps: (ni as f64 * dlon - 360.0).abs() < 1e-6,
+    })
+}
+
+/// Days since 1970-01-01 of a proleptic Gregorian date, times 86,400.
+fn unix_seconds(year: i64, month: i64, day: i64) -> i64 {
+    let y = if month <= 2 { year - 1 } else { year };
+    let era = y.div_euclid(400);
+    let yoe = y - era * 400;
+    let mp = (month + 9) % 12;
+    let doy = (153 * mp + 2) / 5 + day - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    (era * 146_097 + doe - 719_468) * 86_400
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unix_time_of_known_dates() {
+        assert_eq!(unix_seconds(1970, 1, 1), 0);
+        // 2011-01-10 00:00 UTC, the run date of the sample GFS file.
+        assert_eq!(unix_seconds(2011, 1, 10), 1_294_617_600);
+        assert_eq!(unix_seconds(2000, 3, 1), 951_868_800);
+    }
+
+    #[test]
+    fn bracket_holds_the_ends_and_interpolates_inside() {
+        assert_eq!(bracket(&[0.0, 3.0, 6.0], -1.0), (0, 0, 0.0));
+        assert_eq!(bracket(&[0.0, 3.0, 6.0], 4.5), (1, 2, 0.5));
+        assert_eq!(bracket(&[0.0, 3.0, 6.0], 9.0), (2, 2, 0.0));
+    }
+}

@@ -1,0 +1,81 @@
+//! The GFS source on a real NCEP GRIB2 file (2.5°, run 2011-01-10 12Z, +120 h).
+#![cfg(feature = "grib")]
+
+mod common;
+
+use homeward_planner::atmosphere::geometric_m;
+use homeward_planner::wind::gfs::GfsWind;
+use homeward_planner::wind::WindField;
+
+fn gfs() -> GfsWind {
+    GfsWind::from_grib2(&common::read_bytes("grib/gfs.t12z.pgrbf120.2p5deg.grib2")).unwrap()
+}
+
+#[test]
+fn reads_all_26_isobaric_levels_including_ugrd_packed_with_vgrd() {
+    let g = gfs();
+    // UGRD is the first field of a two-field message: without reading submessages no
+    // level would have all three variables.
+    assert_eq!(g.levels_pa().len(), 26);
+    assert_eq!(g.levels_pa()[0], 100_000.0);
+    assert_eq!(*g.levels_pa().last().unwrap(), 1_000.0);
+    assert_eq!(g.forecast_hours(), &[120.0]);
+    assert_eq!(g.grid_shape(), (144, 73));
+    assert_eq!(g.run_unix_s(), 1_294_617_600 + 12 * 3600);
+}
+
+#[test]
+fn at_a_grid_node_and_a_level_height_the_field_returns_that_levels_wind() {
+    let g = gfs();
+    let (i, j, level) = (100, 20, 10);
+    let (lat, lon) = g.node_lat_lon(i, j);
+    let (hgt, wind) = g.node_level(0, level, i, j);
+    let got = g.wind_at(0.0, lat, lon, geometric_m(hgt));
+    assert!(
+        (got.east_mps - wind.east_mps).abs() < 1e-3,
+        "{got:?} vs {wind:?}"
+    );
+    assert!((got.north_mps - wind.north_mps).abs() < 1e-3);
+}
+
+#[test]
+fn midway_between_two_levels_gives_the_mean_of_their_components() {
+    let g = gfs();
+    let (i, j) = (40, 30);
+    let (lat, lon) = g.node_lat_lon(i, j);
+    let (h0, w0) = g.node_level(0, 5, i, j);
+    let (h1, w1) = g.node_level(0, 6, i, j);
+    let got = g.wind_at(0.0, lat, lon, geometric_m(0.5 * (h0 + h1)));
+    assert!((got.east_mps - 0.5 * (w0.east_mps + w1.east_mps)).abs() < 1e-3);
+    assert!((got.north_mps - 0.5 * (w0.north_mps + w1.north_mps)).abs() < 1e-3);
+}
+
+#[test]
+fn northern_winter_jet_blows_from_the_west_at_250_hpa() {
+    // Zonal-mean wind at 30–45° N near 10.4 km in January is strongly westerly: UGRD
+    // is positive toward the east. A sign or U/V mix-up would fail this.
+    let g = gfs();
+    let mut sum = 0.0;
+    let mut n = 0.0;
+    for lat in [30.0, 35.0, 40.0, 45.0] {
+        for k in 0..144 {
+            let w = g.wind_at(0.0, lat, k as f64 * 2.5, 10_400.0);
+            sum += w.east_mps;
+            n += 1.0;
+        }
+    }
+    assert!(sum / n > 15.0, "zonal mean u = {}", sum / n);
+}
+
+#[test]
+fn longitude_wraps_across_the_date_line() {
+    let g = gfs();
+    let a = g.wind_at(0.0, 40.0, -1.25, 5_000.0);
+    let b = g.wind_at(0.0, 40.0, 358.75, 5_000.0);
+    assert!((a.east_mps - b.east_mps).abs() < 1e-9 && (a.north_mps - b.north_mps).abs() < 1e-9);
+}
+
+#[test]
+fn a_file_that_is_not_grib_is_an_error() {
+    assert!(GfsWind::from_grib2(b"PRES HGHT not a grib file").is_err());
+}
