@@ -1,4 +1,10 @@
 //! Homeward autopilot logic. `no_std` so that the same code runs on the ATmega and on the host.
+//!
+//! `guidance::Guidance::step` is the steering law; `params` holds every tunable.
 #![no_std]
 
+pub mod geo;
+pub mod guidance;
+pub mod mathf;
 pub mod mavlink;
+pub mod params;

@@ -247,3 +247,115 @@ impl FrameParser {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::msg::{crc_extra, CommandLong, Heartbeat, MissionCount};
+    use super::*;
+
+    fn parse_all(bytes: &[u8]) -> (usize, usize, usize) {
+        let mut p = FrameParser::new();
+        let (mut ok, mut bad, mut unknown) = (0, 0, 0);
+        for &b in bytes {
+            match p.push(b, crc_extra) {
+                Some(Ok(_)) => ok += 1,
+                Some(Err(Drop::BadCrc)) => bad += 1,
+                Some(Err(Drop::Unknown)) => unknown += 1,
+                None => {}
+            }
+        }
+        (ok, bad, unknown)
+    }
+
+    #[test]
+    fn heartbeat_frame_has_the_mavlink2_layout_with_trailing_zeros_trimmed() {
+        let hb = Heartbeat {
+            mav_type: 28,
+            system_status: 3,
+            mavlink_version: 3,
+            ..Default::default()
+        };
+        let mut w = FrameWriter::new(1, 1);
+        let mut out = [0u8; MAX_FRAME];
+        let n = w.write(&hb, &mut out);
+        assert_eq!(n, 12 + 9);
+        assert_eq!(&out[..10], &[0xFD, 9, 0, 0, 0, 1, 1, 0, 0, 0]);
+        assert_eq!(out[10 + 4], 28);
+        // A payload ending in zeros is shortened: COMMAND_LONG with only param1 set.
+        let cmd = CommandLong {
+            param: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        let n = w.write(&cmd, &mut out);
+        assert_eq!(out[1], 4);
+        assert_eq!(out[4], 1, "sequence number increments");
+        assert_eq!(n, 12 + 4);
+    }
+
+    #[test]
+    fn parser_returns_what_the_writer_wrote_including_truncated_payloads() {
+        let mut w = FrameWriter::new(255, 190);
+        let mut out = [0u8; MAX_FRAME];
+        let n = w.write(
+            &MissionCount {
+                seq: 3,
+                target_system: 1,
+                target_component: 1,
+                mission_type: 0,
+            },
+            &mut out,
+        );
+        let mut p = FrameParser::new();
+        let mut got = None;
+        for &b in &out[..n] {
+            if let Some(r) = p.push(b, crc_extra) {
+                got = Some(r);
+            }
+        }
+        let frame = got.expect("one frame").expect("valid CRC");
+        assert_eq!((frame.sysid, frame.compid), (255, 190));
+        let mc: MissionCount = frame.decode().expect("MISSION_COUNT");
+        assert_eq!((mc.seq, mc.target_system, mc.mission_type), (3, 1, 0));
+    }
+
+    #[test]
+    fn a_flipped_bit_is_dropped_as_a_bad_crc_and_the_next_frame_still_parses() {
+        let mut w = FrameWriter::new(255, 190);
+        let mut a = [0u8; MAX_FRAME];
+        let mut b = [0u8; MAX_FRAME];
+        let na = w.write(&Heartbeat::default(), &mut a);
+        let nb = w.write(&Heartbeat::default(), &mut b);
+        a[11] ^= 0x10;
+        let mut stream = [0u8; 2 * MAX_FRAME];
+        stream[..na].copy_from_slice(&a[..na]);
+        stream[na..na + nb].copy_from_slice(&b[..nb]);
+        assert_eq!(parse_all(&stream[..na + nb]), (1, 1, 0));
+    }
+
+    #[test]
+    fn a_signed_frame_is_checked_and_its_signature_skipped() {
+        let mut w = FrameWriter::new(255, 190);
+        let mut a = [0u8; MAX_FRAME];
+        let na = w.write(&Heartbeat::default(), &mut a);
+        // Set the signed flag and recompute the CRC over the changed header.
+        a[2] = INCOMPAT_SIGNED;
+        let mut c = Crc16::new();
+        c.push_all(&a[1..na - 2]);
+        c.push(Heartbeat::CRC_EXTRA);
+        a[na - 2] = c.value() as u8;
+        a[na - 1] = (c.value() >> 8) as u8;
+        let mut stream = [0u8; MAX_FRAME + 13];
+        stream[..na].copy_from_slice(&a[..na]);
+        stream[na..na + 13].fill(0xFD); // signature bytes that look like STX must not start frames
+        assert_eq!(parse_all(&stream[..na + 13]), (1, 0, 0));
+    }
+
+    #[test]
+    fn messages_outside_the_subset_are_counted_as_unknown() {
+        // SERVO_OUTPUT_RAW is send-only for us, so the parser has no CRC_EXTRA for it.
+        let mut w = FrameWriter::new(1, 1);
+        let mut a = [0u8; MAX_FRAME];
+        let n = w.write(&super::super::msg::ServoOutputRaw::default(), &mut a);
+        assert_eq!(parse_all(&a[..n]), (0, 0, 1));
+    }
+}

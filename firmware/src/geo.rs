@@ -1,0 +1,225 @@
+//! Positions and great-circle geometry on a spherical Earth.
+//!
+//! Latitude/longitude are kept as integer degrees × 1e7 (the MAVLink convention): f32 degrees
+//! would quantise positions to ~0.5 m, too coarse against a 15 m capture radius. Differences
+//! are taken in integers and only then converted to radians.
+
+use crate::mathf::{atan2, sin_cos, sqrt};
+
+/// Mean Earth radius (IUGG), metres.
+pub const EARTH_RADIUS_M: f32 = 6_371_008.8;
+const E7_TO_RAD: f32 = core::f32::consts::PI / 180.0 * 1e-7;
+const HALF_TURN_E7: i64 = 1_800_000_000;
+
+/// A horizontal position, WGS-84 degrees × 1e7.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct GeoPoint {
+    pub lat_deg_e7: i32,
+    pub lon_deg_e7: i32,
+}
+
+impl GeoPoint {
+    pub const fn new(lat_deg_e7: i32, lon_deg_e7: i32) -> Self {
+        GeoPoint {
+            lat_deg_e7,
+            lon_deg_e7,
+        }
+    }
+
+    /// From decimal degrees (for host code; rounds to 1e-7°, about 1 cm).
+    pub fn from_deg(lat_deg: f64, lon_deg: f64) -> Self {
+        let round = |v: f64| {
+            let s = v * 1e7;
+            (if s >= 0.0 { s + 0.5 } else { s - 0.5 }) as i32
+        };
+        GeoPoint::new(round(lat_deg), round(lon_deg))
+    }
+
+    pub fn lat_deg(&self) -> f64 {
+        self.lat_deg_e7 as f64 * 1e-7
+    }
+
+    pub fn lon_deg(&self) -> f64 {
+        self.lon_deg_e7 as f64 * 1e-7
+    }
+}
+
+/// Longitude difference `to − from` wrapped into (−180°, 180°], in degE7.
+fn dlon_e7(from: &GeoPoint, to: &GeoPoint) -> i32 {
+    let mut d = to.lon_deg_e7 as i64 - from.lon_deg_e7 as i64;
+    if d > HALF_TURN_E7 {
+        d -= 2 * HALF_TURN_E7;
+    } else if d <= -HALF_TURN_E7 {
+        d += 2 * HALF_TURN_E7;
+    }
+    d as i32
+}
+
+/// Initial bearing and distance of the great circle `from` → `to`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leg {
+    /// Initial true bearing, degrees in [0, 360).
+    pub bearing_deg: f32,
+    pub distance_m: f32,
+}
+
+/// Great-circle initial bearing `atan2(sin Δλ cos φ2, cos φ1 sin φ2 − sin φ1 cos φ2 cos Δλ)` and
+/// haversine distance. The denominator is evaluated as `sin Δφ + 2 sin φ1 cos φ2 sin²(Δλ/2)`
+/// (the same quantity) so that nothing cancels at short range in single precision.
+pub fn leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
+    let dphi = (to.lat_deg_e7 as i64 - from.lat_deg_e7 as i64) as f32 * E7_TO_RAD;
+    let dlam = dlon_e7(from, to) as f32 * E7_TO_RAD;
+    let (sin_p1, cos_p1) = sin_cos(from.lat_deg_e7 as f32 * E7_TO_RAD);
+    let (_, cos_p2) = sin_cos(to.lat_deg_e7 as f32 * E7_TO_RAD);
+    let (sh_phi, ch_phi) = sin_cos(0.5 * dphi);
+    let (sh_lam, ch_lam) = sin_cos(0.5 * dlam);
+    let sin_dlam = 2.0 * sh_lam * ch_lam;
+    let sin_dphi = 2.0 * sh_phi * ch_phi;
+    let y = sin_dlam * cos_p2;
+    let x = sin_dphi + 2.0 * sin_p1 * cos_p2 * sh_lam * sh_lam;
+    let mut bearing_deg = atan2(y, x).to_degrees();
+    if bearing_deg < 0.0 {
+        bearing_deg += 360.0;
+    }
+    if bearing_deg >= 360.0 {
+        bearing_deg -= 360.0;
+    }
+    let a = sh_phi * sh_phi + cos_p1 * cos_p2 * sh_lam * sh_lam;
+    let a = a.clamp(0.0, 1.0);
+    let distance_m = 2.0 * EARTH_RADIUS_M * atan2(sqrt(a), sqrt(1.0 - a));
+    Leg {
+        bearing_deg,
+        distance_m,
+    }
+}
+
+/// Wraps an angle into (−180°, 180°]: the turn that reaches it the short way (negative = left).
+pub fn wrap_180(deg: f32) -> f32 {
+    if !deg.is_finite() {
+        return 0.0;
+    }
+    let mut d = deg;
+    while d > 180.0 {
+        d -= 360.0;
+    }
+    while d <= -180.0 {
+        d += 360.0;
+    }
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const M_PER_DEG: f64 = EARTH_RADIUS_M as f64 * core::f64::consts::PI / 180.0;
+
+    fn close(got: f32, want: f64, tol: f64) -> bool {
+        (got as f64 - want).abs() <= tol
+    }
+
+    #[test]
+    fn bearings_along_the_axes_at_the_equator_are_the_cardinal_points() {
+        let o = GeoPoint::from_deg(0.0, 0.0);
+        assert!(close(
+            leg(&o, &GeoPoint::from_deg(1.0, 0.0)).bearing_deg,
+            0.0,
+            1e-4
+        ));
+        assert!(close(
+            leg(&o, &GeoPoint::from_deg(0.0, 1.0)).bearing_deg,
+            90.0,
+            1e-4
+        ));
+        assert!(close(
+            leg(&o, &GeoPoint::from_deg(-1.0, 0.0)).bearing_deg,
+            180.0,
+            1e-4
+        ));
+        assert!(close(
+            leg(&o, &GeoPoint::from_deg(0.0, -1.0)).bearing_deg,
+            270.0,
+            1e-4
+        ));
+    }
+
+    #[test]
+    fn initial_bearing_a_quarter_turn_east_on_a_parallel_is_atan_of_one_over_sin_lat() {
+        // Same latitude φ, Δλ = 90°: tan θ = 1 / sin φ (closed form of the great-circle formula).
+        let from = GeoPoint::from_deg(35.0, 45.0);
+        let to = GeoPoint::from_deg(35.0, 135.0);
+        let want = (1.0 / 35f64.to_radians().sin()).atan().to_degrees(); // 60.16°
+        assert!(close(leg(&from, &to).bearing_deg, want, 1e-3));
+    }
+
+    #[test]
+    fn one_degree_of_latitude_is_r_pi_over_180() {
+        let l = leg(
+            &GeoPoint::from_deg(36.0, -97.0),
+            &GeoPoint::from_deg(37.0, -97.0),
+        );
+        assert!(close(l.distance_m, M_PER_DEG, 0.5), "{}", l.distance_m);
+        assert!(close(l.bearing_deg, 0.0, 1e-4));
+    }
+
+    #[test]
+    fn a_quarter_of_the_equator_is_r_pi_over_2() {
+        let l = leg(
+            &GeoPoint::from_deg(0.0, 0.0),
+            &GeoPoint::from_deg(0.0, 90.0),
+        );
+        assert!(
+            close(l.distance_m, M_PER_DEG * 90.0, 20.0),
+            "{}",
+            l.distance_m
+        );
+    }
+
+    #[test]
+    fn crossing_the_antimeridian_goes_the_short_way() {
+        let l = leg(
+            &GeoPoint::from_deg(0.0, 179.5),
+            &GeoPoint::from_deg(0.0, -179.5),
+        );
+        assert!(close(l.bearing_deg, 90.0, 1e-3));
+        assert!(close(l.distance_m, M_PER_DEG, 0.5));
+    }
+
+    #[test]
+    fn points_home_from_the_thesis_ground_test_start_150_ft_southeast() {
+        // App. A: home 36.132332 N, 97.081171 W; the truck started 150 ft (45.72 m) to the SE.
+        let home = GeoPoint::from_deg(36.132332, -97.081171);
+        let d = 45.72 / core::f64::consts::SQRT_2;
+        let start = GeoPoint::from_deg(
+            36.132332 - d / M_PER_DEG,
+            -97.081171 + d / (M_PER_DEG * 36.132332f64.to_radians().cos()),
+        );
+        let l = leg(&start, &home);
+        assert!(close(l.bearing_deg, 315.0, 0.2), "{}", l.bearing_deg);
+        assert!(close(l.distance_m, 45.72, 0.05), "{}", l.distance_m);
+    }
+
+    #[test]
+    fn bearing_stays_accurate_a_few_metres_from_the_waypoint() {
+        // 3 m due west at 36° N: single precision must not lose the direction.
+        let wp = GeoPoint::from_deg(36.132332, -97.081171);
+        let east = GeoPoint::from_deg(
+            36.132332,
+            -97.081171 + 3.0 / (M_PER_DEG * 36.132332f64.to_radians().cos()),
+        );
+        let l = leg(&east, &wp);
+        assert!(close(l.bearing_deg, 270.0, 0.5), "{}", l.bearing_deg);
+        assert!(close(l.distance_m, 3.0, 0.02), "{}", l.distance_m);
+    }
+
+    #[test]
+    fn heading_error_wraps_into_the_half_open_interval() {
+        assert_eq!(wrap_180(180.0), 180.0);
+        assert_eq!(wrap_180(-180.0), 180.0);
+        assert_eq!(wrap_180(190.0), -170.0);
+        assert_eq!(wrap_180(-190.0), 170.0);
+        assert_eq!(wrap_180(350.0 - 10.0), -20.0);
+        assert_eq!(wrap_180(10.0 - 350.0), 20.0);
+        assert_eq!(wrap_180(f32::NAN), 0.0);
+    }
+}

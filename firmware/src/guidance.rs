@@ -1,0 +1,413 @@
+//! Waypoint guidance: one `step` per GPS fix turns position, course and the route into a
+//! steering angle and a servo pulse. Pure and allocation-free; the AVR main loop and the
+//! planner's software-in-the-loop simulator call exactly this.
+//!
+//! Conventions: angles in degrees, bearings/courses true and clockwise from north, positive
+//! steering = right turn. Heading error = bearing − course wrapped into (−180°, 180°]
+//! (negative → turn left, thesis §4.2).
+
+use crate::geo::{leg, wrap_180, GeoPoint};
+use crate::params::{Param, Params};
+
+/// A route point. `alt_m` is the altitude (m MSL) at which the plan expects to be over it:
+/// once the vehicle sinks below it, that stage of the descent is over and the next waypoint
+/// becomes active even if this one was not reached. The last waypoint is the target.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Waypoint {
+    pub pos: GeoPoint,
+    pub alt_m: f32,
+}
+
+/// What the flight-phase logic wants from the steering this step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SteerCommand {
+    /// Servo at trim (parafoil packed, or just deployed).
+    Neutral,
+    /// PI steering toward the active waypoint.
+    Seek,
+    /// Maximum turn in `SPIRAL_DIR` (spiral over the target, final approach).
+    Spiral,
+    /// Gentle turn in `SPIRAL_DIR`: what we hold without a trustworthy fix.
+    SafeTurn,
+}
+
+/// One guidance input, taken from an accepted GPS fix.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidanceInputs {
+    /// Time of the fix (any monotonic millisecond clock; wrapping is handled).
+    pub time_ms: u32,
+    pub pos: GeoPoint,
+    /// GPS altitude, m MSL.
+    pub alt_m: f32,
+    /// Course over ground, degrees true.
+    pub course_deg: f32,
+    pub ground_speed_mps: f32,
+    pub command: SteerCommand,
+}
+
+/// Result of one guidance step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidanceOutputs {
+    /// Index of the active waypoint after sequencing.
+    pub waypoint_index: u16,
+    /// The waypoint passed in this step (by capture or by altitude), if any.
+    pub reached: Option<u16>,
+    /// Great-circle initial bearing to the active waypoint, [0, 360).
+    pub bearing_deg: f32,
+    pub distance_m: f32,
+    /// bearing − course in (−180, 180] (0 while the course is meaningless: ground speed < MIN_GS).
+    pub heading_error_deg: f32,
+    /// Steering command, ±STEER_MAX, positive = right.
+    pub steer_deg: f32,
+    /// Servo pulse, SERVO_MIN..=SERVO_MAX.
+    pub servo_us: u16,
+    /// Inside CAPTURE_M of the last waypoint (the target): the spiral-mode condition.
+    pub in_target_capture: bool,
+    pub integrator_deg: f32,
+}
+
+/// Guidance state: the active waypoint and the PI integrator.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Guidance {
+    active: u16,
+    integrator_deg: f32,
+    last_ms: Option<u32>,
+}
+
+/// Longest integration step: after a GPS gap the integrator must not jump.
+const MAX_DT_MS: u32 = 2000;
+
+impl Guidance {
+    pub const fn new() -> Self {
+        Guidance {
+            active: 0,
+            integrator_deg: 0.0,
+            last_ms: None,
+        }
+    }
+
+    /// Restarts the route at its first waypoint (a new mission became active).
+    pub fn restart(&mut self) {
+        *self = Guidance::new();
+    }
+
+    pub fn active_waypoint(&self) -> u16 {
+        self.active
+    }
+
+    /// One step. `route` must not be empty (the caller substitutes the home point).
+    pub fn step(
+        &mut self,
+        inp: &GuidanceInputs,
+        route: &[Waypoint],
+        p: &Params,
+    ) -> GuidanceOutputs {
+        let capture_m = p.get(Param::CaptureM);
+        let last = route.len().saturating_sub(1) as u16;
+        if self.active > last {
+            self.active = last;
+        }
+        let mut reached = None;
+        let mut l = leg(&inp.pos, &route[self.active as usize].pos);
+        while self.active < last {
+            let wp = &route[self.active as usize];
+            if l.distance_m > capture_m && inp.alt_m >= wp.alt_m {
+                break;
+            }
+            reached = Some(self.active);
+            self.active += 1;
+            l = leg(&inp.pos, &route[self.active as usize].pos);
+        }
+
+        let dt_s = match self.last_ms {
+            Some(t) => inp.time_ms.wrapping_sub(t).min(MAX_DT_MS) as f32 * 1e-3,
+            None => 0.0,
+        };
+        self.last_ms = Some(inp.time_ms);
+
+        let steer_max = p.get(Param::SteerMax);
+        let dir = if p.get(Param::SpiralDir) < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let course_valid = inp.ground_speed_mps >= p.get(Param::MinGsMps);
+        let heading_error_deg = if course_valid {
+            wrap_180(l.bearing_deg - inp.course_deg)
+        } else {
+            0.0
+        };
+        let steer_deg = match inp.command {
+            SteerCommand::Seek => {
+                if course_valid {
+                    let i_max = p.get(Param::SteerIMax);
+                    self.integrator_deg = (self.integrator_deg
+                        + p.get(Param::SteerKi) * heading_error_deg * dt_s)
+                        .clamp(-i_max, i_max);
+                    (p.get(Param::SteerKp) * heading_error_deg + self.integrator_deg)
+                        .clamp(-steer_max, steer_max)
+                } else {
+                    0.0
+                }
+            }
+            SteerCommand::Spiral => {
+                self.integrator_deg = 0.0;
+                dir * steer_max
+            }
+            SteerCommand::SafeTurn => {
+                self.integrator_deg = 0.0;
+                dir * p.get(Param::SafeSteer).min(steer_max)
+            }
+            SteerCommand::Neutral => {
+                self.integrator_deg = 0.0;
+                0.0
+            }
+        };
+
+        GuidanceOutputs {
+            waypoint_index: self.active,
+            reached,
+            bearing_deg: l.bearing_deg,
+            distance_m: l.distance_m,
+            heading_error_deg,
+            steer_deg,
+            servo_us: servo_us(steer_deg, p),
+            in_target_capture: self.active == last && l.distance_m <= capture_m,
+            integrator_deg: self.integrator_deg,
+        }
+    }
+}
+
+/// Servo pulse for a steering angle: trim ± throw · steer / STEER_MAX, reversed if SERVO_REV,
+/// clamped to [SERVO_MIN, SERVO_MAX].
+pub fn servo_us(steer_deg: f32, p: &Params) -> u16 {
+    let frac = steer_deg / p.get(Param::SteerMax);
+    let sign = if p.get(Param::ServoRev) >= 0.5 {
+        -1.0
+    } else {
+        1.0
+    };
+    let us = p.get(Param::ServoTrim) + sign * frac * p.get(Param::ServoThrow);
+    let us = us.clamp(p.get(Param::ServoMin), p.get(Param::ServoMax));
+    (us + 0.5) as u16
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const M_PER_DEG: f64 = 111_195.08;
+
+    /// A point `north_m`, `east_m` from `origin` (flat-Earth offset: exact enough at these ranges).
+    fn offset(origin: GeoPoint, north_m: f64, east_m: f64) -> GeoPoint {
+        let lat = origin.lat_deg();
+        GeoPoint::from_deg(
+            lat + north_m / M_PER_DEG,
+            origin.lon_deg() + east_m / (M_PER_DEG * lat.to_radians().cos()),
+        )
+    }
+
+    fn target() -> GeoPoint {
+        GeoPoint::from_deg(36.132332, -97.081171)
+    }
+
+    fn input(pos: GeoPoint, course_deg: f32, t_ms: u32) -> GuidanceInputs {
+        GuidanceInputs {
+            time_ms: t_ms,
+            pos,
+            alt_m: 1000.0,
+            course_deg,
+            ground_speed_mps: 8.0,
+            command: SteerCommand::Seek,
+        }
+    }
+
+    fn route_to_target() -> [Waypoint; 1] {
+        [Waypoint {
+            pos: target(),
+            alt_m: 300.0,
+        }]
+    }
+
+    #[test]
+    fn target_to_the_right_of_the_course_steers_right_and_raises_the_pulse() {
+        // Flying north, target due east of us: error +90°, Kp 0.35 → 31.5°, limited to 25°.
+        let p = Params::defaults();
+        let here = offset(target(), 0.0, -500.0);
+        let out = Guidance::new().step(&input(here, 0.0, 0), &route_to_target(), &p);
+        assert!((out.heading_error_deg - 90.0).abs() < 0.1);
+        assert_eq!(out.steer_deg, 25.0);
+        assert_eq!(out.servo_us, 2000);
+    }
+
+    #[test]
+    fn target_to_the_left_of_the_course_steers_left_and_lowers_the_pulse() {
+        // Flying north, target 10° left of the nose: error −10°, steer −3.5°, pulse 1500 − 70.
+        let p = Params::defaults();
+        let b = 10f64.to_radians();
+        let here = offset(target(), -1000.0 * b.cos(), 1000.0 * b.sin());
+        let out = Guidance::new().step(&input(here, 0.0, 0), &route_to_target(), &p);
+        assert!(
+            (out.heading_error_deg + 10.0).abs() < 0.05,
+            "{}",
+            out.heading_error_deg
+        );
+        assert!((out.steer_deg + 3.5).abs() < 0.02);
+        assert_eq!(out.servo_us, 1430);
+    }
+
+    #[test]
+    fn reversed_servo_mirrors_the_pulse_about_trim() {
+        let mut p = Params::defaults();
+        p.set(Param::ServoRev, 1.0).unwrap();
+        assert_eq!(servo_us(25.0, &p), 1000);
+        assert_eq!(servo_us(-12.5, &p), 1750);
+        p.set(Param::ServoTrim, 1520.0).unwrap();
+        assert_eq!(servo_us(0.0, &p), 1520);
+    }
+
+    #[test]
+    fn servo_pulse_never_leaves_its_limits() {
+        let mut p = Params::defaults();
+        p.set(Param::ServoTrim, 1900.0).unwrap();
+        assert_eq!(servo_us(25.0, &p), 2000);
+        p.set(Param::ServoMax, 1800.0).unwrap();
+        assert_eq!(servo_us(25.0, &p), 1800);
+    }
+
+    #[test]
+    fn integrator_accumulates_the_error_over_time_and_stops_at_its_clamp() {
+        // Ki 0.1/s, constant error −10°: −1°/s; after 3 s the integrator is −3°, and it stops at −10°.
+        let mut p = Params::defaults();
+        p.set(Param::SteerKi, 0.1).unwrap();
+        let b = 10f64.to_radians();
+        let here = offset(target(), -5000.0 * b.cos(), 5000.0 * b.sin());
+        let mut g = Guidance::new();
+        let route = route_to_target();
+        let mut out = g.step(&input(here, 0.0, 0), &route, &p);
+        for k in 1..=3 {
+            out = g.step(&input(here, 0.0, k * 1000), &route, &p);
+        }
+        assert!(
+            (out.integrator_deg + 3.0).abs() < 0.02,
+            "{}",
+            out.integrator_deg
+        );
+        assert!((out.steer_deg - (-3.5 - 3.0)).abs() < 0.03);
+        for k in 4..=40 {
+            out = g.step(&input(here, 0.0, k * 1000), &route, &p);
+        }
+        assert_eq!(out.integrator_deg, -10.0);
+        assert!((out.steer_deg + 13.5).abs() < 0.03);
+    }
+
+    #[test]
+    fn a_long_gps_gap_does_not_kick_the_integrator() {
+        let mut p = Params::defaults();
+        p.set(Param::SteerKi, 0.1).unwrap();
+        let b = 10f64.to_radians();
+        let here = offset(target(), -5000.0 * b.cos(), 5000.0 * b.sin());
+        let mut g = Guidance::new();
+        g.step(&input(here, 0.0, 0), &route_to_target(), &p);
+        let out = g.step(&input(here, 0.0, 60_000), &route_to_target(), &p);
+        assert!(
+            (out.integrator_deg + 2.0).abs() < 0.02,
+            "{}",
+            out.integrator_deg
+        );
+    }
+
+    #[test]
+    fn holds_neutral_when_too_slow_for_the_course_to_mean_anything() {
+        let p = Params::defaults();
+        let mut inp = input(offset(target(), 0.0, -500.0), 0.0, 0);
+        inp.ground_speed_mps = 0.3;
+        let out = Guidance::new().step(&inp, &route_to_target(), &p);
+        assert_eq!(out.steer_deg, 0.0);
+        assert_eq!(out.servo_us, 1500);
+    }
+
+    #[test]
+    fn spiral_and_safe_turn_use_the_configured_direction() {
+        let mut p = Params::defaults();
+        let mut inp = input(offset(target(), 0.0, -500.0), 0.0, 0);
+        inp.command = SteerCommand::Spiral;
+        assert_eq!(
+            Guidance::new().step(&inp, &route_to_target(), &p).servo_us,
+            2000
+        );
+        inp.command = SteerCommand::SafeTurn;
+        assert_eq!(
+            Guidance::new().step(&inp, &route_to_target(), &p).servo_us,
+            1600
+        );
+        p.set(Param::SpiralDir, -1.0).unwrap();
+        assert_eq!(
+            Guidance::new().step(&inp, &route_to_target(), &p).servo_us,
+            1400
+        );
+        inp.command = SteerCommand::Neutral;
+        assert_eq!(
+            Guidance::new().step(&inp, &route_to_target(), &p).servo_us,
+            1500
+        );
+    }
+
+    #[test]
+    fn sequences_to_the_next_waypoint_inside_its_capture_radius() {
+        let p = Params::defaults();
+        let wp0 = offset(target(), 2000.0, 0.0);
+        let route = [
+            Waypoint {
+                pos: wp0,
+                alt_m: 500.0,
+            },
+            Waypoint {
+                pos: target(),
+                alt_m: 300.0,
+            },
+        ];
+        let mut g = Guidance::new();
+        let far = g.step(&input(offset(wp0, 100.0, 0.0), 180.0, 0), &route, &p);
+        assert_eq!((far.waypoint_index, far.reached), (0, None));
+        let near = g.step(&input(offset(wp0, 10.0, 0.0), 180.0, 1000), &route, &p);
+        assert_eq!((near.waypoint_index, near.reached), (1, Some(0)));
+        assert!((near.bearing_deg - 180.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn sequences_past_a_waypoint_once_below_its_altitude() {
+        let p = Params::defaults();
+        let wp0 = offset(target(), 2000.0, 0.0);
+        let route = [
+            Waypoint {
+                pos: wp0,
+                alt_m: 1500.0,
+            },
+            Waypoint {
+                pos: target(),
+                alt_m: 300.0,
+            },
+        ];
+        let mut inp = input(offset(wp0, 0.0, 1000.0), 0.0, 0);
+        inp.alt_m = 1499.0;
+        let out = Guidance::new().step(&inp, &route, &p);
+        assert_eq!((out.waypoint_index, out.reached), (1, Some(0)));
+    }
+
+    #[test]
+    fn the_target_is_never_sequenced_past_and_flags_its_capture_circle() {
+        let p = Params::defaults();
+        let mut inp = input(offset(target(), 10.0, 0.0), 0.0, 0);
+        inp.alt_m = 100.0; // below the target's altitude: still the target
+        let out = Guidance::new().step(&inp, &route_to_target(), &p);
+        assert_eq!((out.waypoint_index, out.reached), (0, None));
+        assert!(out.in_target_capture);
+        let out = Guidance::new().step(
+            &input(offset(target(), 20.0, 0.0), 0.0, 0),
+            &route_to_target(),
+            &p,
+        );
+        assert!(!out.in_target_capture);
+    }
+}
