@@ -1,2 +1,15 @@
 //! Flight simulation: 6-DOF rigid-body and kinematic parafoil models, software in the
 //! loop with the firmware's guidance, Monte Carlo dispersion.
+
+pub mod aero;
+pub mod airframe;
+pub mod apparent_mass;
+pub mod geo;
+pub mod six_dof;
+pub mod trim;
+pub mod vec3;
+
+pub use aero::Controls;
+pub use airframe::{Airframe, AirframeError};
+pub use six_dof::{BodyState, SixDof, SixDofOptions};
+pub use trim::{glide_trim, GlideTrim};
