@@ -4,8 +4,12 @@
 //! the same in the server, in the `homeward` CLI and in the wasm console.
 
 pub mod atmosphere;
+pub mod canopy;
+pub mod crosswind;
+pub mod deploy;
 pub mod geo;
 pub mod line_error;
+pub mod predict;
 pub mod sim;
 pub mod track;
 pub mod wind;
