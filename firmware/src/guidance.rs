@@ -61,6 +61,8 @@ pub struct GuidanceOutputs {
     pub steer_deg: f32,
     /// Servo pulse, SERVO_MIN..=SERVO_MAX.
     pub servo_us: u16,
+    /// The active waypoint is the last one (the target).
+    pub on_target: bool,
     /// Inside CAPTURE_M of the last waypoint (the target): the spiral-mode condition.
     pub in_target_capture: bool,
     pub integrator_deg: f32,
@@ -172,6 +174,7 @@ impl Guidance {
             heading_error_deg,
             steer_deg,
             servo_us: servo_us(steer_deg, p),
+            on_target: self.active == last,
             in_target_capture: self.active == last && l.distance_m <= capture_m,
             integrator_deg: self.integrator_deg,
         }

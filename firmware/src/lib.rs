@@ -4,7 +4,10 @@
 #![no_std]
 
 pub mod geo;
+pub mod gps;
 pub mod guidance;
 pub mod mathf;
 pub mod mavlink;
+pub mod nmea;
 pub mod params;
+pub mod phase;

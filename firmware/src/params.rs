@@ -46,7 +46,9 @@ param_table! {
     CutAltM = "CUT_ALT_M", 30480.0, 500.0, 40000.0, "m";
     /// Parafoil deployment altitude D-Alt (App. B sample profile: equal point near 50 000 ft).
     DeployAltM = "DEPLOY_ALT_M", 15240.0, 100.0, 30000.0, "m";
-    /// Final approach height above the target (App. B C: 1000 ft).
+    /// Time from the deploy relay to steering: the canopy opens and the drogue settles (ours).
+    DeploySettleS = "DEPLOY_SETTLE_S", 5.0, 0.0, 60.0, "s";
+    /// Final approach height above the home (target ground) altitude (App. B C: 1000 ft).
     FinalAglM = "FINAL_AGL_M", 304.8, 0.0, 3000.0, "m";
     /// Climb above the launch altitude that means the balloon has left (ours).
     LaunchClimbM = "LAUNCH_CLIMB_M", 50.0, 5.0, 1000.0, "m";
