@@ -50,22 +50,67 @@ impl Reducible for Status {
 struct Console {
     view: MapView,
     flight_id: Option<i64>,
+    /// A track load is in flight; live fixes wait in `pending` until it lands.
+    loading: bool,
+    pending: Vec<Fix>,
 }
 
-/// Loads the newest flight's track into the map (on connect, and when a new flight starts).
+/// What became of a live fix.
+enum LiveFix {
+    Drawn(Fix),
+    Held,
+    NeedsLoad,
+}
+
+impl Console {
+    /// Takes a live fix: drawn now, or held while the flight's track is (re)loading.
+    fn live_fix(&mut self, flight_id: i64, fix: Fix) -> LiveFix {
+        if self.loading {
+            self.pending.push(fix);
+            LiveFix::Held
+        } else if self.flight_id == Some(flight_id) {
+            self.view.push(&fix);
+            LiveFix::Drawn(fix)
+        } else {
+            self.loading = true;
+            self.pending.push(fix);
+            LiveFix::NeedsLoad
+        }
+    }
+}
+
+/// Loads the newest flight's track into the map (on connect, and when a new flight starts),
+/// then draws the live fixes that arrived meanwhile and are newer than the loaded track.
 async fn load_latest(console: Rc<RefCell<Console>>, status: UseReducerDispatcher<Status>) {
-    let Ok(flights) = api::flights().await else {
+    console.borrow_mut().loading = true;
+    let track = match api::flights().await {
+        Ok(flights) => match flights.last() {
+            Some(f) => api::track(f.id).await.ok(),
+            None => None,
+        },
+        Err(_) => None,
+    };
+    let mut c = console.borrow_mut();
+    c.loading = false;
+    let pending = std::mem::take(&mut c.pending);
+    let Some(track) = track else {
+        // Fixes arrived while we found no flight: their flight exists now, look again.
+        if !pending.is_empty() {
+            wasm_bindgen_futures::spawn_local(load_latest(console.clone(), status.clone()));
+        }
         return;
     };
-    let Some(flight) = flights.last() else { return };
-    if let Ok(track) = api::track(flight.id).await {
-        let mut c = console.borrow_mut();
-        c.flight_id = Some(flight.id);
-        c.view.set_track(&track.fixes);
-        status.dispatch(StatusAction::Track {
-            flight_id: flight.id,
-            fixes: track.fixes,
-        });
+    let new_flight = c.flight_id != Some(track.flight_id);
+    c.flight_id = Some(track.flight_id);
+    c.view.set_track(&track.fixes, new_flight);
+    let last_ms = track.fixes.last().map_or(i64::MIN, |f| f.time_ms);
+    status.dispatch(StatusAction::Track {
+        flight_id: track.flight_id,
+        fixes: track.fixes,
+    });
+    for fix in pending.into_iter().filter(|f| f.time_ms > last_ms) {
+        c.view.push(&fix);
+        status.dispatch(StatusAction::Fix(fix));
     }
 }
 
@@ -84,6 +129,8 @@ pub fn app() -> Html {
                     let console = Rc::new(RefCell::new(Console {
                         view,
                         flight_id: None,
+                        loading: false,
+                        pending: Vec::new(),
                     }));
                     wasm_bindgen_futures::spawn_local(async move {
                         let on_open = {
@@ -98,15 +145,15 @@ pub fn app() -> Html {
                         };
                         let on_message = move |msg: LiveMessage| match msg {
                             LiveMessage::Fix { flight_id, fix, .. } => {
-                                let same = console.borrow().flight_id == Some(flight_id);
-                                if same {
-                                    console.borrow_mut().view.push(&fix);
-                                    dispatch.dispatch(StatusAction::Fix(fix));
-                                } else {
-                                    wasm_bindgen_futures::spawn_local(load_latest(
-                                        console.clone(),
-                                        dispatch.clone(),
-                                    ));
+                                let outcome = console.borrow_mut().live_fix(flight_id, fix);
+                                match outcome {
+                                    LiveFix::Drawn(fix) => {
+                                        dispatch.dispatch(StatusAction::Fix(fix))
+                                    }
+                                    LiveFix::Held => {}
+                                    LiveFix::NeedsLoad => wasm_bindgen_futures::spawn_local(
+                                        load_latest(console.clone(), dispatch.clone()),
+                                    ),
                                 }
                             }
                         };

@@ -35,8 +35,9 @@ impl MapView {
         })
     }
 
-    /// Replaces the whole track (after loading it from the API or reconnecting).
-    pub fn set_track(&mut self, fixes: &[Fix]) {
+    /// Replaces the whole track (after loading it from the API or reconnecting); `recenter`
+    /// when it is a different flight, so that a reconnect does not move the user's view.
+    pub fn set_track(&mut self, fixes: &[Fix], recenter: bool) {
         let latlngs: js_sys::Array = fixes
             .iter()
             .map(|f| LatLng::new(f.lat_deg, f.lon_deg))
@@ -45,10 +46,9 @@ impl MapView {
         self.points = fixes.len();
         if let Some(last) = fixes.last() {
             self.move_marker(last);
-            self.map.set_view(
-                &LatLng::new(last.lat_deg, last.lon_deg),
-                self.map.get_zoom(),
-            );
+            if recenter {
+                self.center_on(last);
+            }
         }
     }
 
@@ -60,9 +60,13 @@ impl MapView {
         self.points += 1;
         self.move_marker(fix);
         if first {
-            self.map
-                .set_view(&LatLng::new(fix.lat_deg, fix.lon_deg), self.map.get_zoom());
+            self.center_on(fix);
         }
+    }
+
+    fn center_on(&self, fix: &Fix) {
+        self.map
+            .set_view(&LatLng::new(fix.lat_deg, fix.lon_deg), self.map.get_zoom());
     }
 
     fn move_marker(&mut self, fix: &Fix) {

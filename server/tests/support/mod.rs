@@ -1,0 +1,142 @@
+//! Shared test support: the real `homeward` binary on a free port with its own data
+//! folder, pseudo-terminals standing in for serial cables, and polling helpers.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+pub mod browser;
+
+use homeward_server::demo::{open_pty, Pty};
+
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A running `homeward` server process; killed on drop.
+pub struct Server {
+    pub child: Child,
+    pub base: String,
+    pub data_dir: PathBuf,
+}
+
+impl Server {
+    /// Starts `homeward --bind 127.0.0.1:0 --data-dir DIR EXTRA...` and waits for it to listen.
+    pub fn start(data_dir: &Path, extra: &[&str]) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_homeward"))
+            .args(["--bind", "127.0.0.1:0", "--data-dir"])
+            .arg(data_dir)
+            .arg("--static-dir")
+            .arg(repo_root().join("static"))
+            .args(extra)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("cannot start the homeward binary");
+        let stdout = child.stdout.take().expect("piped stdout");
+        let mut lines = BufReader::new(stdout).lines();
+        let base = loop {
+            let line = lines
+                .next()
+                .expect("homeward exited before listening")
+                .expect("readable stdout");
+            if let Some(url) = line.strip_prefix("homeward: console at ") {
+                break url.trim_end_matches('/').to_string();
+            }
+        };
+        // Keep draining stdout so the server never blocks on a full pipe.
+        std::thread::spawn(move || for _ in lines {});
+        Server {
+            child,
+            base,
+            data_dir: data_dir.to_path_buf(),
+        }
+    }
+
+    pub fn url(&self, path: &str) -> String {
+        format!("{}{}", self.base, path)
+    }
+
+    pub fn ws_url(&self, path: &str) -> String {
+        format!("{}{}", self.base.replacen("http://", "ws://", 1), path)
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A pseudo-terminal standing in for the tracker's serial cable: the server opens
+/// `path`, the test writes NMEA into the other end.
+pub struct FakeSerial {
+    pty: Option<Pty>,
+    writer: std::fs::File,
+    pub path: String,
+}
+
+impl FakeSerial {
+    pub fn new() -> FakeSerial {
+        let pty = open_pty().expect("openpty");
+        let writer = std::fs::File::from(pty.master.try_clone().expect("dup master"));
+        let path = pty.slave_path.to_string_lossy().into_owned();
+        FakeSerial {
+            pty: Some(pty),
+            writer,
+            path,
+        }
+    }
+
+    pub fn write(&mut self, bytes: &[u8]) {
+        self.writer.write_all(bytes).expect("write to pty");
+        self.writer.flush().expect("flush pty");
+    }
+}
+
+impl Default for FakeSerial {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Polls `check` every 50 ms until it returns `Some`, or panics with `what` after `timeout`.
+pub async fn wait_for<T, F, Fut>(timeout: Duration, what: &str, mut check: F) -> T
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Option<T>>,
+{
+    let start = Instant::now();
+    loop {
+        if let Some(v) = check().await {
+            return v;
+        }
+        assert!(
+            start.elapsed() < timeout,
+            "timed out after {timeout:?} waiting for {what}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// GGA + RMC for one epoch at `hhmmss` on 2024-06-01 (checksums computed).
+pub fn epoch(hhmmss: &str, lat_deg: f64, lon_deg: f64, alt_m: f64) -> String {
+    use homeward_server::decode::nmea::with_checksum;
+    let (lat, ns) = (
+        (lat_deg.abs().trunc() * 100.0 + lat_deg.abs().fract() * 60.0),
+        if lat_deg >= 0.0 { 'N' } else { 'S' },
+    );
+    let (lon, ew) = (
+        (lon_deg.abs().trunc() * 100.0 + lon_deg.abs().fract() * 60.0),
+        if lon_deg >= 0.0 { 'E' } else { 'W' },
+    );
+    with_checksum(&format!(
+        "$GPGGA,{hhmmss},{lat:09.4},{ns},{lon:010.4},{ew},1,08,1.0,{alt_m:.1},M,0.0,M,,"
+    )) + &with_checksum(&format!(
+        "$GPRMC,{hhmmss},A,{lat:09.4},{ns},{lon:010.4},{ew},10.0,90.0,010624,,,A"
+    ))
+}
