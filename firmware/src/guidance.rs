@@ -128,11 +128,6 @@ impl Guidance {
         self.last_ms = Some(inp.time_ms);
 
         let steer_max = p.get(Param::SteerMax);
-        let dir = if p.get(Param::SpiralDir) < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
         let course_valid = inp.ground_speed_mps >= p.get(Param::MinGsMps);
         let heading_error_deg = if course_valid {
             wrap_180(l.bearing_deg - inp.course_deg)
@@ -152,17 +147,9 @@ impl Guidance {
                     0.0
                 }
             }
-            SteerCommand::Spiral => {
+            other => {
                 self.integrator_deg = 0.0;
-                dir * steer_max
-            }
-            SteerCommand::SafeTurn => {
-                self.integrator_deg = 0.0;
-                dir * p.get(Param::SafeSteer).min(steer_max)
-            }
-            SteerCommand::Neutral => {
-                self.integrator_deg = 0.0;
-                0.0
+                open_loop_steer_deg(other, p)
             }
         };
 
@@ -178,6 +165,22 @@ impl Guidance {
             in_target_capture: self.active == last && l.distance_m <= capture_m,
             integrator_deg: self.integrator_deg,
         }
+    }
+}
+
+/// Steering for the commands that need no position (all but `Seek`): what is held while no
+/// trustworthy fix exists.
+pub fn open_loop_steer_deg(command: SteerCommand, p: &Params) -> f32 {
+    let steer_max = p.get(Param::SteerMax);
+    let dir = if p.get(Param::SpiralDir) < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    match command {
+        SteerCommand::Spiral => dir * steer_max,
+        SteerCommand::SafeTurn | SteerCommand::Seek => dir * p.get(Param::SafeSteer).min(steer_max),
+        SteerCommand::Neutral => 0.0,
     }
 }
 

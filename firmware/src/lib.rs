@@ -3,6 +3,7 @@
 //! `guidance::Guidance::step` is the steering law; `params` holds every tunable.
 #![no_std]
 
+pub mod autopilot;
 pub mod geo;
 pub mod gps;
 pub mod guidance;
@@ -11,3 +12,4 @@ pub mod mavlink;
 pub mod nmea;
 pub mod params;
 pub mod phase;
+pub mod storage;

@@ -1,0 +1,538 @@
+//! The whole vehicle logic behind one façade: GPS validation, flight phases, guidance, relays,
+//! mission, home and parameters. The AVR main loop feeds it bytes and a millisecond clock and
+//! applies `outputs()` to the pins; the planner's simulator does the same with simulated fixes.
+
+use crate::gps::{Fix, FixFault, Gps, GpsEvent};
+use crate::guidance::{
+    open_loop_steer_deg, servo_us, Guidance, GuidanceInputs, GuidanceOutputs, Waypoint,
+};
+use crate::params::{Param, ParamError, Params};
+use crate::phase::{Phase, PhaseMachine, Transition};
+use crate::storage::{self, Eeprom, Mission};
+
+/// What the hardware should do now.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    pub servo_us: u16,
+    pub cutdown_relay: bool,
+    pub deploy_relay: bool,
+}
+
+/// Something the ground should hear about (sent as STATUSTEXT and friends by the link).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    Phase(Transition),
+    WaypointReached(u16),
+    GpsFault(FixFault),
+    GpsStale,
+    GpsRecovered,
+    FlyingHome,
+    NoHome,
+    HomeSet,
+    MissionActive(u16),
+}
+
+/// Small FIFO of events; the oldest is dropped when full (the link drains it every loop).
+#[derive(Clone, Debug)]
+pub struct Events {
+    buf: [Option<Event>; 8],
+    head: u8,
+    len: u8,
+}
+
+impl Events {
+    const fn new() -> Self {
+        Events {
+            buf: [None; 8],
+            head: 0,
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, e: Event) {
+        let cap = self.buf.len() as u8;
+        if self.len == cap {
+            self.head = (self.head + 1) % cap;
+            self.len -= 1;
+        }
+        self.buf[((self.head + self.len) % cap) as usize] = Some(e);
+        self.len += 1;
+    }
+
+    pub fn pop(&mut self) -> Option<Event> {
+        if self.len == 0 {
+            return None;
+        }
+        let e = self.buf[self.head as usize].take();
+        self.head = (self.head + 1) % self.buf.len() as u8;
+        self.len -= 1;
+        e
+    }
+}
+
+/// Which relay a ground test drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Relay {
+    Cutdown,
+    Deploy,
+}
+
+pub struct Autopilot {
+    pub params: Params,
+    pub gps: Gps,
+    guidance: Guidance,
+    phases: PhaseMachine,
+    mission: Mission,
+    home: Option<Waypoint>,
+    home_stored: bool,
+    last_nav: Option<GuidanceOutputs>,
+    servo_us: u16,
+    cutdown_until_ms: Option<u32>,
+    deploy_until_ms: Option<u32>,
+    gps_ok: bool,
+    last_fix_ms: Option<u32>,
+    stale_reported: bool,
+    last_fault: Option<FixFault>,
+    pub stale_events: u16,
+    pub events: Events,
+}
+
+impl Autopilot {
+    /// Starts from what the EEPROM holds: parameters (defaults if invalid), home and mission.
+    pub fn boot<E: Eeprom>(e: &mut E) -> Self {
+        let params = storage::load_params(e).unwrap_or_default();
+        let home = storage::load_home(e);
+        let mission = storage::load_mission(e);
+        let mut ap = Autopilot {
+            servo_us: servo_us(0.0, &params),
+            params,
+            gps: Gps::new(),
+            guidance: Guidance::new(),
+            phases: PhaseMachine::new(),
+            mission,
+            home,
+            home_stored: home.is_some(),
+            last_nav: None,
+            cutdown_until_ms: None,
+            deploy_until_ms: None,
+            gps_ok: false,
+            last_fix_ms: None,
+            stale_reported: false,
+            last_fault: None,
+            stale_events: 0,
+            events: Events::new(),
+        };
+        ap.announce_route();
+        ap
+    }
+
+    fn announce_route(&mut self) {
+        if !self.mission.is_empty() {
+            self.events
+                .push(Event::MissionActive(self.mission.len() as u16));
+        } else if self.home.is_some() {
+            self.events.push(Event::FlyingHome);
+        } else {
+            self.events.push(Event::NoHome);
+        }
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phases.phase()
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub fn home(&self) -> Option<&Waypoint> {
+        self.home.as_ref()
+    }
+
+    pub fn last_nav(&self) -> Option<&GuidanceOutputs> {
+        self.last_nav.as_ref()
+    }
+
+    /// True while the last fix was accepted and is fresh.
+    pub fn gps_ok(&self) -> bool {
+        self.gps_ok
+    }
+
+    /// The route guidance flies: the mission, or the home point when no valid mission exists.
+    pub fn route(&self) -> &[Waypoint] {
+        if !self.mission.is_empty() {
+            self.mission.items()
+        } else {
+            match &self.home {
+                Some(h) => core::slice::from_ref(h),
+                None => &[],
+            }
+        }
+    }
+
+    /// Parses one GPS byte; returns a fix event when a GGA completes (step it with `on_gps_event`).
+    pub fn gps_byte(&mut self, byte: u8, now_ms: u32) -> Option<GpsEvent> {
+        self.gps.push(byte, now_ms, &self.params)
+    }
+
+    /// One guidance step: the phase machine and the steering act on an accepted fix only.
+    pub fn on_gps_event<E: Eeprom>(&mut self, ev: GpsEvent, e: &mut E) {
+        match ev {
+            GpsEvent::Rejected(fault) => {
+                self.gps_ok = false;
+                if self.last_fault != Some(fault) {
+                    self.last_fault = Some(fault);
+                    self.events.push(Event::GpsFault(fault));
+                }
+                self.hold_open_loop();
+            }
+            GpsEvent::Accepted(fix) => {
+                self.last_fault = None;
+                if self.stale_reported {
+                    self.stale_reported = false;
+                    self.events.push(Event::GpsRecovered);
+                }
+                self.gps_ok = true;
+                self.step_fix(&fix, e);
+            }
+        }
+    }
+
+    /// The guidance step proper, for a fix that passed validation (the simulator calls this).
+    pub fn step_fix<E: Eeprom>(&mut self, fix: &Fix, e: &mut E) {
+        self.last_fix_ms = Some(fix.time_ms);
+        if self.home.is_none() && self.phases.phase() == Phase::Prelaunch {
+            // No stored home: the launch site is the best fallback target we have.
+            let h = Waypoint {
+                pos: fix.pos,
+                alt_m: fix.alt_m,
+            };
+            self.home = Some(h);
+            if !self.home_stored {
+                storage::save_home(e, &h);
+                self.home_stored = true;
+            }
+            self.events.push(Event::HomeSet);
+        }
+        let ground_alt_m = self.home.map(|h| h.alt_m).unwrap_or(0.0);
+        let command = self.phases.steer_command(true);
+        let inputs = GuidanceInputs {
+            time_ms: fix.time_ms,
+            pos: fix.pos,
+            alt_m: fix.alt_m,
+            course_deg: fix.course_deg,
+            ground_speed_mps: fix.ground_speed_mps,
+            command,
+        };
+        let mut guidance = core::mem::take(&mut self.guidance);
+        let nav = match self.route() {
+            [] => None,
+            route => Some(guidance.step(&inputs, route, &self.params)),
+        };
+        self.guidance = guidance;
+        if let Some(n) = &nav {
+            if let Some(seq) = n.reached {
+                self.events.push(Event::WaypointReached(seq));
+            }
+            self.servo_us = n.servo_us;
+        } else {
+            self.servo_us = servo_us(open_loop_steer_deg(command, &self.params), &self.params);
+        }
+        let nav_or_far = nav.unwrap_or(GuidanceOutputs {
+            waypoint_index: 0,
+            reached: None,
+            bearing_deg: 0.0,
+            distance_m: f32::MAX,
+            heading_error_deg: 0.0,
+            steer_deg: 0.0,
+            servo_us: self.servo_us,
+            on_target: false,
+            in_target_capture: false,
+            integrator_deg: 0.0,
+        });
+        if let Some(t) = self
+            .phases
+            .on_fix(fix, &nav_or_far, ground_alt_m, &self.params)
+        {
+            self.on_transition(t, fix.time_ms);
+            // The new phase's command applies from this fix on (e.g. spiral at capture).
+            let cmd = self.phases.steer_command(true);
+            if cmd != command {
+                self.servo_us = match (cmd, &nav) {
+                    (crate::guidance::SteerCommand::Seek, Some(n)) => n.servo_us,
+                    _ => servo_us(open_loop_steer_deg(cmd, &self.params), &self.params),
+                };
+            }
+        }
+        self.last_nav = nav;
+    }
+
+    fn on_transition(&mut self, t: Transition, now_ms: u32) {
+        self.events.push(Event::Phase(t));
+        let relay_ms = (self.params.get(Param::RelayS) * 1000.0) as u32;
+        match t.to {
+            Phase::Release => self.cutdown_until_ms = Some(now_ms.wrapping_add(relay_ms)),
+            Phase::Deploy => self.deploy_until_ms = Some(now_ms.wrapping_add(relay_ms)),
+            _ => {}
+        }
+    }
+
+    fn hold_open_loop(&mut self) {
+        let cmd = self.phases.steer_command(false);
+        self.servo_us = servo_us(open_loop_steer_deg(cmd, &self.params), &self.params);
+    }
+
+    /// Periodic housekeeping (every main-loop pass): stale-fix detection and relay timing.
+    pub fn tick(&mut self, now_ms: u32) -> Outputs {
+        let stale_ms = (self.params.get(Param::GpsStaleS) * 1000.0) as u32;
+        let stale = matches!(self.last_fix_ms, Some(t) if now_ms.wrapping_sub(t) > stale_ms);
+        if stale {
+            if !self.stale_reported {
+                self.stale_reported = true;
+                self.stale_events = self.stale_events.saturating_add(1);
+                self.events.push(Event::GpsStale);
+            }
+            self.gps_ok = false;
+            self.hold_open_loop();
+        }
+        self.outputs(now_ms)
+    }
+
+    pub fn outputs(&self, now_ms: u32) -> Outputs {
+        let on =
+            |until: Option<u32>| matches!(until, Some(t) if (t.wrapping_sub(now_ms) as i32) > 0);
+        Outputs {
+            servo_us: self.servo_us,
+            cutdown_relay: on(self.cutdown_until_ms),
+            deploy_relay: on(self.deploy_until_ms),
+        }
+    }
+
+    /// Ground command: cut down. False when the phase does not allow it.
+    pub fn command_cutdown(&mut self, now_ms: u32) -> bool {
+        match self.phases.command_cutdown(now_ms) {
+            Some(t) => {
+                self.on_transition(t, now_ms);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Ground command: deploy the parafoil. False when the phase does not allow it.
+    pub fn command_deploy(&mut self, now_ms: u32) -> bool {
+        match self.phases.command_deploy(now_ms) {
+            Some(t) => {
+                self.on_transition(t, now_ms);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Ground test of a relay (PRELAUNCH only, so a test can never release in flight).
+    pub fn relay_test(&mut self, relay: Relay, on: bool, now_ms: u32) -> bool {
+        if self.phases.phase() != Phase::Prelaunch {
+            return false;
+        }
+        let until =
+            on.then(|| now_ms.wrapping_add((self.params.get(Param::RelayS) * 1000.0) as u32));
+        match relay {
+            Relay::Cutdown => self.cutdown_until_ms = until,
+            Relay::Deploy => self.deploy_until_ms = until,
+        }
+        true
+    }
+
+    /// Sets and persists the home point.
+    pub fn set_home<E: Eeprom>(&mut self, home: Waypoint, e: &mut E) {
+        storage::save_home(e, &home);
+        self.home = Some(home);
+        self.home_stored = true;
+        self.events.push(Event::HomeSet);
+    }
+
+    /// Current position as a home candidate (for MAV_CMD_DO_SET_HOME with param1 = 1).
+    pub fn here(&self) -> Option<Waypoint> {
+        self.gps.last_fix().map(|f| Waypoint {
+            pos: f.pos,
+            alt_m: f.alt_m,
+        })
+    }
+
+    /// Sets and persists a parameter.
+    pub fn set_param<E: Eeprom>(&mut self, p: Param, v: f32, e: &mut E) -> Result<(), ParamError> {
+        self.params.set(p, v)?;
+        storage::save_params(e, &self.params);
+        Ok(())
+    }
+
+    /// Makes a freshly committed mission the route.
+    pub fn install_mission(&mut self, m: Mission) {
+        self.mission = m;
+        self.guidance.restart();
+        self.announce_route();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::GeoPoint;
+    use crate::storage::{MissionWriter, RamEeprom};
+
+    fn fix(t_s: u32, pos: GeoPoint, alt_m: f32, climb: f32, course: f32) -> Fix {
+        Fix {
+            time_ms: t_s * 1000,
+            utc_ms: t_s * 1000,
+            pos,
+            alt_m,
+            course_deg: course,
+            ground_speed_mps: 8.0,
+            satellites: 8,
+            climb_mps: climb,
+        }
+    }
+
+    fn phases_seen(ap: &mut Autopilot) -> std::vec::Vec<Phase> {
+        let mut v = std::vec::Vec::new();
+        while let Some(e) = ap.events.pop() {
+            if let Event::Phase(t) = e {
+                v.push(t.to);
+            }
+        }
+        v
+    }
+
+    extern crate std;
+
+    #[test]
+    fn with_no_mission_the_route_is_the_launch_site() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        assert!(ap.route().is_empty());
+        let launch = GeoPoint::from_deg(36.1, -97.1);
+        ap.step_fix(&fix(0, launch, 300.0, 0.0, 0.0), &mut e);
+        assert_eq!(
+            ap.route(),
+            &[Waypoint {
+                pos: launch,
+                alt_m: 300.0
+            }]
+        );
+        // ... and it was stored, so a reboot keeps it.
+        assert_eq!(Autopilot::boot(&mut e).home().map(|h| h.pos), Some(launch));
+    }
+
+    #[test]
+    fn a_complete_mission_replaces_the_home_route() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        let w = MissionWriter::begin(&mut e, ap.mission(), 2).unwrap();
+        let a = Waypoint {
+            pos: GeoPoint::from_deg(36.2, -97.0),
+            alt_m: 2000.0,
+        };
+        let b = Waypoint {
+            pos: GeoPoint::from_deg(36.3, -97.0),
+            alt_m: 300.0,
+        };
+        w.write_item(&mut e, 0, &a);
+        w.write_item(&mut e, 1, &b);
+        ap.install_mission(w.commit(&mut e));
+        assert_eq!(ap.route(), &[a, b]);
+    }
+
+    #[test]
+    fn flies_a_whole_descent_with_relays_firing_at_their_altitudes() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        let pos = GeoPoint::from_deg(36.1, -97.1);
+        let target = GeoPoint::from_deg(36.2, -97.1);
+        ap.set_home(
+            Waypoint {
+                pos: target,
+                alt_m: 300.0,
+            },
+            &mut e,
+        );
+        let mut t = 0;
+        let mut step = |ap: &mut Autopilot, alt: f32, climb: f32, e: &mut RamEeprom| {
+            ap.step_fix(&fix(t, pos, alt, climb, 180.0), e);
+            t += 1;
+            ap.outputs(t * 1000 - 999)
+        };
+        step(&mut ap, 300.0, 0.0, &mut e);
+        step(&mut ap, 400.0, 5.0, &mut e);
+        assert_eq!(ap.phase(), Phase::Ascent);
+        let out = step(&mut ap, 30500.0, 5.0, &mut e);
+        assert_eq!(ap.phase(), Phase::Release);
+        assert!(out.cutdown_relay && !out.deploy_relay);
+        assert_eq!(out.servo_us, 1500);
+        for k in 0..7 {
+            step(&mut ap, 30000.0 - 50.0 * k as f32, -50.0, &mut e);
+        }
+        assert_eq!(ap.phase(), Phase::FreeFall);
+        let out = step(&mut ap, 15000.0, -50.0, &mut e);
+        assert_eq!(ap.phase(), Phase::Deploy);
+        assert!(out.deploy_relay);
+        for k in 0..6 {
+            step(&mut ap, 14900.0 - 5.0 * k as f32, -5.0, &mut e);
+        }
+        assert_eq!(ap.phase(), Phase::Control);
+        // Flying south with the target due north: a full right turn is commanded.
+        let out = step(&mut ap, 14000.0, -5.0, &mut e);
+        assert_eq!(out.servo_us, 2000);
+        assert_eq!(
+            phases_seen(&mut ap),
+            [
+                Phase::Ascent,
+                Phase::Release,
+                Phase::FreeFall,
+                Phase::Deploy,
+                Phase::Control
+            ]
+        );
+    }
+
+    #[test]
+    fn a_stale_fix_in_control_holds_the_gentle_safe_turn() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        ap.phases = PhaseMachine::new();
+        ap.set_home(
+            Waypoint {
+                pos: GeoPoint::from_deg(36.2, -97.1),
+                alt_m: 300.0,
+            },
+            &mut e,
+        );
+        // Force CONTROL through the public path: cut down, deploy, settle.
+        let pos = GeoPoint::from_deg(36.1, -97.1);
+        assert!(ap.command_cutdown(0));
+        for k in 0..7 {
+            ap.step_fix(&fix(k, pos, 20000.0 - 50.0 * k as f32, -50.0, 0.0), &mut e);
+        }
+        assert!(ap.command_deploy(7000));
+        for k in 8..15 {
+            ap.step_fix(&fix(k, pos, 10000.0 - 5.0 * k as f32, -5.0, 90.0), &mut e);
+        }
+        assert_eq!(ap.phase(), Phase::Control);
+        let out = ap.tick(14_500);
+        assert_ne!(out.servo_us, 1600);
+        let out = ap.tick(18_001);
+        assert!(!ap.gps_ok());
+        assert_eq!(out.servo_us, 1600, "SAFE_STEER 5° of 25° → 1500 + 100 µs");
+    }
+
+    #[test]
+    fn relay_tests_only_work_on_the_ground() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        assert!(ap.relay_test(Relay::Deploy, true, 0));
+        assert!(ap.outputs(100).deploy_relay);
+        assert!(!ap.outputs(8000).deploy_relay);
+        assert!(ap.command_cutdown(9000));
+        assert!(!ap.relay_test(Relay::Deploy, true, 9100));
+    }
+}
