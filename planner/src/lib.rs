@@ -10,6 +10,8 @@ pub mod deploy;
 pub mod geo;
 pub mod line_error;
 pub mod predict;
+pub mod region;
 pub mod sim;
 pub mod track;
+pub mod waypoints;
 pub mod wind;
