@@ -156,6 +156,8 @@ pub fn app() -> Html {
                                     ),
                                 }
                             }
+                            // Status, predictions and link health have no view yet.
+                            _ => {}
                         };
                         live::run(on_open, on_message).await;
                     });

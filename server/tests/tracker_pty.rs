@@ -47,6 +47,7 @@ async fn nmea_from_the_tracker_is_stored_served_and_streamed_live() {
                 assert_eq!(source, "tracker");
                 live.push(fix);
             }
+            _ => {}
         }
     }
     for (fix, (lat, lon, alt)) in live.iter().zip(&sent) {

@@ -1,0 +1,46 @@
+//! Flights, their tracks and their events.
+
+use serde::{Deserialize, Serialize};
+
+/// One decoded position report from a link.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fix {
+    /// Time of the fix as reported by the receiver, Unix ms UTC.
+    pub time_ms: i64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// Altitude above mean sea level; absent when the sentence carried none.
+    pub alt_m: Option<f64>,
+    /// Course over ground, degrees clockwise from true north.
+    pub course_deg: Option<f64>,
+    /// Speed over ground.
+    pub speed_mps: Option<f64>,
+}
+
+/// A flight as listed by `GET /api/flights`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flight {
+    pub id: i64,
+    pub name: String,
+    pub created_at_ms: i64,
+    /// Number of stored fixes (all sources).
+    pub fix_count: i64,
+}
+
+/// Body of `GET /api/flights/{id}/track`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Track {
+    pub flight_id: i64,
+    pub fixes: Vec<Fix>,
+}
+
+/// Something that happened during a flight: a phase change, a link gap, a mission
+/// upload attempt. `kind` is a stable machine-readable word, `message` is for people.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlightEvent {
+    pub id: i64,
+    pub flight_id: i64,
+    pub time_ms: i64,
+    pub kind: String,
+    pub message: String,
+}

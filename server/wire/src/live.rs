@@ -1,0 +1,117 @@
+//! Messages pushed over the live WebSocket (`GET /api/live`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Fix, FlightEvent, GeoPoint};
+
+/// A message pushed to every console over `GET /api/live` (WebSocket, JSON text frames),
+/// tagged by `"type"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum LiveMessage {
+    /// A new fix was stored for `flight_id`; `source` is the link (`tracker`, `autopilot`).
+    Fix { flight_id: i64, source: String, fix: Fix },
+    /// The autopilot's latest reported state.
+    Status { flight_id: i64, status: AutopilotStatus },
+    /// A freshly recomputed live prediction.
+    Prediction { flight_id: i64, prediction: LivePrediction },
+    /// Health of one link, sent when it changes and at least every few seconds.
+    Link { health: LinkHealth },
+    /// A new flight event.
+    Event { event: FlightEvent },
+    /// Progress of a background job (simulation, Monte Carlo, mission upload).
+    Job { job: JobProgress },
+}
+
+/// The autopilot's state as decoded from its MAVLink telemetry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AutopilotStatus {
+    pub time_ms: i64,
+    /// Flight phase name as the firmware reports it (PRELAUNCH, ASCENT, ..., LANDED).
+    pub phase: String,
+    /// Steering servo command, µs.
+    pub servo_us: Option<u16>,
+    /// Index of the active mission item.
+    pub mission_current: Option<u16>,
+    /// Error counters the firmware reports (bad GPS checksums, stale fixes, ...).
+    pub error_counts: Vec<(String, u32)>,
+}
+
+/// What the planner says now, from the live state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LivePrediction {
+    pub computed_at_ms: i64,
+    /// Predicted burst point (during ascent).
+    pub burst: Option<GeoPoint>,
+    /// Predicted landing with the planned descent.
+    pub landing: Option<GeoPoint>,
+    /// Where it would land if released (or cut down) right now.
+    pub landing_if_released_now: Option<GeoPoint>,
+    /// Descent rate normalised to sea-level density, m/s (positive down): a fouled canopy
+    /// shows as a rate far from the planned one.
+    pub sea_level_descent_rate_mps: Option<f64>,
+    /// Winds measured on the ascent so far, (alt_m, east_mps, north_mps) per bin.
+    pub measured_winds: Vec<(f64, f64, f64)>,
+    /// Guided reachable region from the current position, GeoJSON FeatureCollection.
+    pub reachable_region: Option<serde_json::Value>,
+}
+
+/// Health of one serial link.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LinkHealth {
+    /// `tracker` or `autopilot`.
+    pub link: String,
+    pub device: String,
+    pub connected: bool,
+    /// Arrival time of the last byte, Unix ms.
+    pub last_rx_ms: Option<i64>,
+    /// Records (lines or frames) received.
+    pub records: u64,
+    /// Records with a bad checksum or CRC.
+    pub bad_checksum: u64,
+    /// Garbage: not a sentence or frame at all.
+    pub malformed: u64,
+    /// Times the link was lost and reopened.
+    pub reconnects: u64,
+}
+
+/// Progress of a background job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobProgress {
+    pub job_id: i64,
+    /// `simulate`, `montecarlo`, `mission_upload`.
+    pub kind: String,
+    /// `running`, `done`, `failed`, `cancelled`.
+    pub state: String,
+    /// Fraction done, 0..=1.
+    pub progress: f64,
+    pub message: String,
+    /// The job's result once `done` (GeoJSON or JSON summary).
+    pub result: Option<serde_json::Value>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn live_fix_message_is_tagged_by_type() {
+        let msg = LiveMessage::Fix {
+            flight_id: 3,
+            source: "tracker".into(),
+            fix: Fix {
+                time_ms: 1_700_000_000_000,
+                lat_deg: 39.5,
+                lon_deg: -104.1,
+                alt_m: Some(1600.0),
+                course_deg: None,
+                speed_mps: Some(4.0),
+            },
+        };
+        let json = serde_json::to_value(&msg).unwrap();
+        assert_eq!(json["type"], "fix");
+        assert_eq!(json["fix"]["alt_m"], 1600.0);
+        let back: LiveMessage = serde_json::from_value(json).unwrap();
+        assert_eq!(back, msg);
+    }
+}
