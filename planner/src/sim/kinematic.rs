@@ -1,0 +1,157 @@
+//! Fast point-mass parafoil for ensembles: airspeed and glide angle from the trim,
+//! density-scaled with altitude, and a first-order turn-rate response to the
+//! deflection; wind adds to the ground velocity. Its parameters are identified from
+//! the 6-DOF model, so the two agree in the linear turn range.
+
+use super::aero::Controls;
+use super::airframe::Airframe;
+use super::flight_model::FlightModel;
+use super::geo::LocalFrame;
+use super::six_dof::{SixDof, SixDofOptions};
+use super::trim::{glide_trim, TrimError};
+use super::vec3::Vec3;
+use crate::atmosphere::density_clamped_kg_m3;
+use crate::wind::WindField;
+
+/// Sea-level density of the US76 atmosphere, kg/m³.
+const RHO0: f64 = 1.225;
+
+/// Deflection used to identify the turn response: small enough to stay linear.
+const IDENT_DA: f64 = 0.1;
+const IDENT_ALT_M: f64 = 1000.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinematicParams {
+    /// Trim airspeed at sea level (equivalent airspeed at any altitude), m/s.
+    pub airspeed_sl_mps: f64,
+    /// Glide-path angle below the horizon, rad.
+    pub glide_angle_rad: f64,
+    /// Steady turn rate per unit deflection at the sea-level airspeed, rad/s.
+    pub turn_rate_per_da_sl: f64,
+    /// Time constant of the turn-rate response, s.
+    pub turn_time_s: f64,
+    pub step_s: f64,
+}
+
+impl KinematicParams {
+    /// Identify from an airframe: trim by eq. 2.8/2.9, turn rate and its time constant
+    /// from a small deflection step flown by the 6-DOF model at 1000 m.
+    pub fn identify(airframe: &Airframe) -> Result<KinematicParams, TrimError> {
+        let trim_sl = glide_trim(airframe, 0.0)?;
+        let trim = glide_trim(airframe, IDENT_ALT_M)?;
+        let mut sim = SixDof::new(
+            airframe.clone(),
+            SixDofOptions::default(),
+            LocalFrame::default(),
+            trim.state(IDENT_ALT_M, 0.0),
+        );
+        sim.set_controls(Controls {
+            da: IDENT_DA,
+            ..Controls::default()
+        });
+        let calm = crate::wind::ConstantWind(Default::default());
+        let dt = sim.options.step_s;
+        let track = |s: &SixDof| {
+            let v = s.velocity_ned();
+            v.y.atan2(v.x)
+        };
+        let mut rates = Vec::new();
+        let mut last = track(&sim);
+        while sim.t_s < 40.0 {
+            FlightModel::step(&mut sim, &calm);
+            let now = track(&sim);
+            let d = (now - last + 3.0 * std::f64::consts::PI) % std::f64::consts::TAU
+                - std::f64::consts::PI;
+            rates.push((sim.t_s, d / dt));
+            last = now;
+        }
+        let tail: Vec<f64> = rates.iter().filter(|r| r.0 > 30.0).map(|r| r.1).collect();
+        let steady = tail.iter().sum::<f64>() / tail.len() as f64;
+        let rise = rates
+            .iter()
+            .find(|r| r.1 >= (1.0 - (-1.0f64).exp()) * steady)
+            .map_or(1.0, |r| r.0);
+        Ok(KinematicParams {
+            airspeed_sl_mps: trim_sl.airspeed_mps,
+            glide_angle_rad: trim.gamma_rad,
+            turn_rate_per_da_sl: steady / IDENT_DA * trim_sl.airspeed_mps / trim.airspeed_mps,
+            turn_time_s: rise,
+            step_s: 0.25,
+        })
+    }
+}
+
+/// The kinematic vehicle's state.
+#[derive(Debug, Clone)]
+pub struct Kinematic {
+    pub params: KinematicParams,
+    pub frame: LocalFrame,
+    /// Added to the equivalent airspeed (the Monte Carlo airspeed error), m/s.
+    pub airspeed_offset_mps: f64,
+    pub t_s: f64,
+    /// North, east, altitude MSL.
+    pub pos: Vec3,
+    pub heading_rad: f64,
+    pub turn_rate_rps: f64,
+    pub da: f64,
+    vel: Vec3,
+}
+
+impl Kinematic {
+    pub fn new(params: KinematicParams, frame: LocalFrame, pos: Vec3, heading_rad: f64) -> Self {
+        Self {
+            params,
+            frame,
+            airspeed_offset_mps: 0.0,
+            t_s: 0.0,
+            pos,
+            heading_rad,
+            turn_rate_rps: 0.0,
+            da: 0.0,
+            vel: Vec3::ZERO,
+        }
+    }
+
+    /// True airspeed at the current altitude.
+    pub fn airspeed_mps(&self) -> f64 {
+        let eas = (self.params.airspeed_sl_mps + self.airspeed_offset_mps).max(0.0);
+        eas * (RHO0 / density_clamped_kg_m3(self.pos.z)).sqrt()
+    }
+}
+
+impl FlightModel for Kinematic {
+    fn time_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn position(&self) -> Vec3 {
+        self.pos
+    }
+
+    fn velocity_ned(&self) -> Vec3 {
+        self.vel
+    }
+
+    fn set_deflection(&mut self, da: f64) {
+        self.da = da;
+    }
+
+    fn step<W: WindField + ?Sized>(&mut self, wind: &W) {
+        let p = &self.params;
+        let dt = p.step_s;
+        let v = self.airspeed_mps();
+        let (sg, cg) = p.glide_angle_rad.sin_cos();
+        let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
+        let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
+        let (sh, ch) = self.heading_rad.sin_cos();
+        self.vel = Vec3::new(v * cg * ch + w.north_mps, v * cg * sh + w.east_mps, v * sg);
+        self.pos = self.pos + Vec3::new(self.vel.x, self.vel.y, -self.vel.z) * dt;
+        // First-order turn response, discretised exactly over the step.
+        // Eq. 2.11: the steady turn rate grows with the true airspeed.
+        let target = p.turn_rate_per_da_sl * self.da * v / p.airspeed_sl_mps;
+        let k = 1.0 - (-dt / p.turn_time_s).exp();
+        self.turn_rate_rps += (target - self.turn_rate_rps) * k;
+        self.heading_rad += self.turn_rate_rps * dt;
+        self.t_s += dt;
+    }
+}

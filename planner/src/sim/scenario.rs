@@ -1,0 +1,122 @@
+//! A closed-loop descent scenario and its uncertainty set; the default is the thesis's
+//! parafoil deployed at 3,000 m into the thesis's worked wind profile, with the
+//! thesis's robustness errors (Ch. 3.3.2–3.3.4).
+
+use super::airframe::Airframe;
+use super::geo::LocalFrame;
+use super::kinematic::KinematicParams;
+use super::layered_wind::{LayeredWind, MPH};
+use super::sitl::SitlConfig;
+use crate::atmosphere::density_clamped_kg_m3;
+use crate::wind::WindField;
+use homeward_firmware::params::Params;
+
+/// Which vehicle model flies the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelKind {
+    /// Point mass with first-order turn response: fast, for ensembles.
+    Kinematic,
+    /// The full rigid-body model.
+    SixDof,
+}
+
+/// Error bounds; every draw is uniform inside them (the thesis gives bounds, not
+/// distributions).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uncertainty {
+    /// Bias added to every wind layer's speed: ± this, m/s.
+    pub wind_speed_mps: f64,
+    /// Rotation of the whole profile: ± this, degrees.
+    pub wind_dir_deg: f64,
+    /// The real deployment point lies uniformly inside a disc of this radius about the
+    /// planned one, m.
+    pub deploy_radius_m: f64,
+    /// Equivalent-airspeed error range, m/s.
+    pub airspeed_min_mps: f64,
+    pub airspeed_max_mps: f64,
+}
+
+impl Uncertainty {
+    /// The thesis's set: wind speed ±5 mph (3.3.2), direction ±10° (Step 5), start
+    /// point ±10 miles (3.3.3, applied there to the 10,000 ft start of its worked
+    /// case, as here), airspeed −5…0 mph (3.3.4 flies −3 and −5 mph).
+    pub fn thesis() -> Self {
+        Self {
+            wind_speed_mps: 5.0 * MPH,
+            wind_dir_deg: 10.0,
+            deploy_radius_m: 10.0 * 1609.344,
+            airspeed_min_mps: -5.0 * MPH,
+            airspeed_max_mps: 0.0,
+        }
+    }
+
+    pub fn none() -> Self {
+        Self {
+            wind_speed_mps: 0.0,
+            wind_dir_deg: 0.0,
+            deploy_radius_m: 0.0,
+            airspeed_min_mps: 0.0,
+            airspeed_max_mps: 0.0,
+        }
+    }
+}
+
+/// Everything one ensemble of descents shares.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub airframe: Airframe,
+    /// The target is the frame origin.
+    pub frame: LocalFrame,
+    /// Ground (and target) altitude MSL.
+    pub ground_alt_m: f64,
+    pub deploy_alt_m: f64,
+    /// The forecast; each run flies a perturbed copy.
+    pub wind: LayeredWind,
+    pub uncertainty: Uncertainty,
+    pub sitl: SitlConfig,
+    pub model: ModelKind,
+    /// The firmware's parameter table as flown.
+    pub params: Params,
+}
+
+impl Scenario {
+    /// The documented default: thesis parafoil, deployment at 3,000 m MSL over ground
+    /// at sea level, target at 40° N 88° W (the origin only matters to winds that vary
+    /// with position), thesis wind profile and uncertainty, default GPS and servo,
+    /// firmware default parameters, kinematic model.
+    pub fn thesis_default() -> Self {
+        Self {
+            airframe: Airframe::thesis_parafoil(),
+            frame: LocalFrame::new(40.0, -88.0),
+            ground_alt_m: 0.0,
+            deploy_alt_m: 3000.0,
+            wind: LayeredWind::thesis_profile(0.0),
+            uncertainty: Uncertainty::thesis(),
+            sitl: SitlConfig::default(),
+            model: ModelKind::Kinematic,
+            params: Params::defaults(),
+        }
+    }
+
+    /// The planned deployment point (north, east of the target): upwind by the drift a
+    /// straight glide accumulates in the forecast wind, so the target sits at the centre
+    /// of what the parafoil can reach, the most robust choice (thesis Step 6).
+    pub fn planned_deployment(&self, kin: &KinematicParams) -> (f64, f64) {
+        let dz: f64 = 10.0;
+        let (mut n, mut e) = (0.0, 0.0);
+        let mut z = self.deploy_alt_m;
+        while z > self.ground_alt_m {
+            let h = dz.min(z - self.ground_alt_m);
+            let zm = z - 0.5 * h;
+            let tas = kin.airspeed_sl_mps * (1.225 / density_clamped_kg_m3(zm)).sqrt();
+            let dt = h / (tas * kin.glide_angle_rad.sin());
+            let w = self
+                .wind
+                .wind_at(0.0, self.frame.lat_deg, self.frame.lon_deg, zm);
+            n += w.north_mps * dt;
+            e += w.east_mps * dt;
+            z -= h;
+        }
+        (-n, -e)
+    }
+}
