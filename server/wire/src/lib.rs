@@ -33,3 +33,14 @@ pub struct GeoPoint {
     pub alt_m: Option<f64>,
     pub time_ms: Option<i64>,
 }
+
+/// Body of `GET /api/config`: what the console needs to know about this server.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ConsoleConfig {
+    /// Leaflet tile URL template (`https://.../{z}/{x}/{y}.png`) from the server config.
+    pub tile_url: Option<String>,
+    /// True when the server has an MBTiles file and serves it at `/tiles/{z}/{x}/{y}`.
+    pub offline_tiles: bool,
+    /// Attribution text for the configured tiles.
+    pub tile_attribution: Option<String>,
+}
