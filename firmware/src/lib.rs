@@ -7,6 +7,7 @@ pub mod autopilot;
 pub mod geo;
 pub mod gps;
 pub mod guidance;
+pub mod link;
 pub mod mathf;
 pub mod mavlink;
 pub mod nmea;

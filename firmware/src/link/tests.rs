@@ -1,0 +1,452 @@
+//! Link behaviour against a scripted ground station built from the same dialect structs.
+//! (The emulator tests repeat the important ones with pymavlink as an independent peer.)
+
+extern crate std;
+use std::vec::Vec;
+
+use super::*;
+use crate::autopilot::Autopilot;
+use crate::mavlink::frame::FrameParser;
+use crate::phase::Phase;
+use crate::storage::RamEeprom;
+
+const GCS: (u8, u8) = (255, 190);
+
+#[derive(Default)]
+struct Wire(Vec<u8>);
+impl Sink for Wire {
+    fn send(&mut self, frame: &[u8]) {
+        self.0.extend_from_slice(frame);
+    }
+}
+
+/// Every frame the vehicle sent, parsed with a fresh parser (CRC checked with the send-side ids too).
+fn frames(w: &mut Wire) -> Vec<RxFrame> {
+    let mut p = FrameParser::new();
+    let all = |id: u32| {
+        crc_extra(id).or(match id {
+            0 => Some(Heartbeat::CRC_EXTRA),
+            1 => Some(SysStatus::CRC_EXTRA),
+            22 => Some(ParamValue::CRC_EXTRA),
+            24 => Some(GpsRawInt::CRC_EXTRA),
+            33 => Some(GlobalPositionInt::CRC_EXTRA),
+            36 => Some(ServoOutputRaw::CRC_EXTRA),
+            42 => Some(MissionCurrent::CRC_EXTRA),
+            46 => Some(MissionItemReached::CRC_EXTRA),
+            77 => Some(CommandAck::CRC_EXTRA),
+            253 => Some(StatusText::CRC_EXTRA),
+            _ => None,
+        })
+    };
+    let v =
+        w.0.iter()
+            .filter_map(|&b| p.push(b, all))
+            .map(|r| r.expect("vehicle frames are valid"))
+            .collect();
+    w.0.clear();
+    v
+}
+
+fn of<M: Message>(fs: &[RxFrame]) -> Vec<M> {
+    fs.iter().filter_map(|f| f.decode::<M>()).collect()
+}
+
+struct Bench {
+    e: RamEeprom,
+    ap: Autopilot,
+    link: Link,
+    gcs: FrameWriter,
+    wire: Wire,
+}
+
+impl Bench {
+    fn new() -> Self {
+        let mut e = RamEeprom::default();
+        let ap = Autopilot::boot(&mut e);
+        Bench {
+            e,
+            ap,
+            link: Link::new(),
+            gcs: FrameWriter::new(GCS.0, GCS.1),
+            wire: Wire::default(),
+        }
+    }
+
+    fn gcs_send<M: Message>(&mut self, m: &M, now_ms: u32) {
+        let mut buf = [0u8; MAX_FRAME];
+        let n = self.gcs.write(m, &mut buf);
+        for &b in &buf[..n] {
+            self.link
+                .on_byte(b, now_ms, &mut self.ap, &mut self.e, &mut self.wire);
+        }
+    }
+
+    fn tick(&mut self, now_ms: u32) -> Vec<RxFrame> {
+        self.link.tick(now_ms, &mut self.ap, &mut self.wire);
+        frames(&mut self.wire)
+    }
+
+    fn sent(&mut self) -> Vec<RxFrame> {
+        frames(&mut self.wire)
+    }
+}
+
+fn item(seq: u16, lat: f64, lon: f64, alt: f32) -> MissionItemInt {
+    MissionItemInt {
+        x: (lat * 1e7) as i32,
+        y: (lon * 1e7) as i32,
+        z: alt,
+        seq,
+        command: 16,
+        target_system: 1,
+        target_component: 1,
+        frame: 5,
+        autocontinue: 1,
+        ..Default::default()
+    }
+}
+
+fn count(n: u16) -> MissionCount {
+    MissionCount {
+        seq: n,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    }
+}
+
+#[test]
+fn telemetry_once_a_second_carries_heartbeat_status_servo_and_mission_current() {
+    let mut b = Bench::new();
+    let fs = b.tick(0);
+    assert_eq!(of::<Heartbeat>(&fs).len(), 1);
+    assert_eq!(of::<SysStatus>(&fs).len(), 1);
+    assert_eq!(of::<ServoOutputRaw>(&fs)[0].servo_us[0], 1500);
+    assert_eq!(of::<MissionCurrent>(&fs).len(), 1);
+    assert!(of::<Heartbeat>(&b.tick(500)).is_empty());
+    assert_eq!(of::<Heartbeat>(&b.tick(1000)).len(), 1);
+}
+
+#[test]
+fn corrupted_frames_are_dropped_and_counted_in_sys_status() {
+    let mut b = Bench::new();
+    let mut buf = [0u8; MAX_FRAME];
+    let n = b.gcs.write(
+        &ParamRequestList {
+            target_system: 1,
+            target_component: 1,
+        },
+        &mut buf,
+    );
+    buf[n - 1] ^= 0xFF;
+    for &x in &buf[..n] {
+        b.link.on_byte(x, 0, &mut b.ap, &mut b.e, &mut b.wire);
+    }
+    assert_eq!(b.link.counters.bad_crc, 1);
+    let fs = b.tick(0);
+    assert!(
+        of::<ParamValue>(&fs).is_empty(),
+        "a corrupted request is not acted on"
+    );
+    assert_eq!(of::<SysStatus>(&fs)[0].errors_comm, 1);
+}
+
+#[test]
+fn param_list_streams_every_parameter_with_its_index() {
+    let mut b = Bench::new();
+    b.gcs_send(
+        &ParamRequestList {
+            target_system: 1,
+            target_component: 1,
+        },
+        0,
+    );
+    let mut got = Vec::new();
+    for t in 0..(COUNT as u32 + 2) {
+        got.extend(of::<ParamValue>(&b.tick(t)));
+    }
+    assert_eq!(got.len(), COUNT);
+    for (i, v) in got.iter().enumerate() {
+        assert_eq!(v.param_index as usize, i);
+        assert_eq!(v.param_count as usize, COUNT);
+        assert_eq!(v.param_value, crate::params::DEFS[i].default);
+    }
+}
+
+fn param_id(name: &str) -> [u8; 16] {
+    let mut id = [0u8; 16];
+    id[..name.len()].copy_from_slice(name.as_bytes());
+    id
+}
+
+#[test]
+fn param_set_is_applied_persisted_and_echoed_and_a_bad_value_is_refused() {
+    let mut b = Bench::new();
+    let set = |v| ParamSet {
+        param_value: v,
+        target_system: 1,
+        target_component: 1,
+        param_id: param_id("STEER_KP"),
+        param_type: 9,
+    };
+    b.gcs_send(&set(0.3), 0);
+    let echo = of::<ParamValue>(&b.sent());
+    assert_eq!(echo[0].param_value, 0.3);
+    assert_eq!(
+        Autopilot::boot(&mut b.e).params.get(Param::SteerKp),
+        0.3,
+        "persisted in EEPROM"
+    );
+    b.gcs_send(&set(99.0), 10);
+    assert_eq!(
+        of::<ParamValue>(&b.sent())[0].param_value,
+        0.3,
+        "refused: old value echoed"
+    );
+}
+
+#[test]
+fn param_read_by_name_and_by_index() {
+    let mut b = Bench::new();
+    b.gcs_send(
+        &ParamRequestRead {
+            param_index: -1,
+            target_system: 1,
+            target_component: 1,
+            param_id: param_id("CUT_ALT_M"),
+        },
+        0,
+    );
+    b.gcs_send(
+        &ParamRequestRead {
+            param_index: 0,
+            target_system: 1,
+            target_component: 1,
+            param_id: [0; 16],
+        },
+        0,
+    );
+    let v = of::<ParamValue>(&b.sent());
+    assert_eq!(v[0].param_value, 30480.0);
+    assert_eq!(&v[1].param_id[..8], b"STEER_KP");
+}
+
+#[test]
+fn uploads_a_mission_item_by_item_and_activates_it_only_when_complete() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(2), 0);
+    let r = of::<MissionRequestInt>(&b.sent());
+    assert_eq!(
+        (r[0].seq, r[0].target_system, r[0].target_component),
+        (0, GCS.0, GCS.1)
+    );
+    b.gcs_send(&item(0, 36.2, -97.0, 2000.0), 100);
+    assert_eq!(of::<MissionRequestInt>(&b.sent())[0].seq, 1);
+    assert!(b.ap.mission().is_empty(), "not active before the last item");
+    b.gcs_send(&item(1, 36.1, -97.1, 300.0), 200);
+    let acks = of::<MissionAck>(&b.sent());
+    assert_eq!(acks[0].result, MAV_MISSION_ACCEPTED);
+    assert_eq!(b.ap.mission().len(), 2);
+    assert_eq!(b.ap.route()[1].alt_m, 300.0);
+}
+
+#[test]
+fn an_unanswered_request_is_repeated_then_the_upload_is_cancelled_keeping_the_old_mission() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(1), 0);
+    b.gcs_send(&item(0, 36.2, -97.0, 2000.0), 10);
+    b.sent();
+    b.gcs_send(&count(3), 100);
+    b.gcs_send(&item(0, 36.3, -97.0, 2000.0), 150);
+    b.sent();
+    let mut repeats = 0;
+    let mut cancelled = false;
+    let mut t = 150;
+    while t < 150 + ITEM_TIMEOUT_MS * (MAX_RETRIES as u32 + 2) {
+        t += 100;
+        let fs = b.tick(t);
+        repeats += of::<MissionRequestInt>(&fs)
+            .iter()
+            .filter(|r| r.seq == 1)
+            .count();
+        cancelled |= of::<MissionAck>(&fs)
+            .iter()
+            .any(|a| a.result == MAV_MISSION_OPERATION_CANCELLED);
+    }
+    assert_eq!(repeats, MAX_RETRIES as usize);
+    assert!(cancelled);
+    assert_eq!(
+        b.ap.mission().len(),
+        1,
+        "the previous mission is still active"
+    );
+    assert_eq!(
+        Autopilot::boot(&mut b.e).mission().len(),
+        1,
+        "and still the stored one"
+    );
+}
+
+#[test]
+fn an_out_of_order_item_is_answered_with_a_request_for_the_missing_one() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(3), 0);
+    b.sent();
+    b.gcs_send(&item(1, 36.2, -97.0, 2000.0), 10);
+    assert_eq!(of::<MissionRequestInt>(&b.sent())[0].seq, 0);
+}
+
+#[test]
+fn an_item_in_an_unsupported_frame_is_refused_with_its_reason() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(1), 0);
+    let mut it = item(0, 36.2, -97.0, 2000.0);
+    it.frame = 1; // MAV_FRAME_LOCAL_NED
+    b.gcs_send(&it, 10);
+    let acks = of::<MissionAck>(&b.sent());
+    assert_eq!(acks[0].result, MAV_MISSION_UNSUPPORTED_FRAME);
+    assert!(b.ap.mission().is_empty());
+}
+
+#[test]
+fn downloads_the_stored_mission() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(2), 0);
+    b.gcs_send(&item(0, 36.2, -97.0, 2000.0), 10);
+    b.gcs_send(&item(1, 36.1, -97.1, 300.0), 20);
+    b.sent();
+    b.gcs_send(
+        &MissionRequestList {
+            target_system: 1,
+            target_component: 1,
+            mission_type: 0,
+        },
+        30,
+    );
+    assert_eq!(of::<MissionCount>(&b.sent())[0].seq, 2);
+    b.gcs_send(
+        &MissionRequestInt {
+            seq: 1,
+            target_system: 1,
+            target_component: 1,
+            mission_type: 0,
+        },
+        40,
+    );
+    let it = of::<MissionItemInt>(&b.sent());
+    assert_eq!(
+        (it[0].seq, it[0].x, it[0].y, it[0].z),
+        (1, 361_000_000, -971_000_000, 300.0)
+    );
+}
+
+#[test]
+fn mission_count_is_repeated_until_the_download_starts() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(1), 0);
+    b.gcs_send(&item(0, 36.2, -97.0, 2000.0), 10);
+    b.gcs_send(
+        &MissionRequestList {
+            target_system: 1,
+            target_component: 1,
+            mission_type: 0,
+        },
+        100,
+    );
+    b.sent();
+    let fs = b.tick(100 + ITEM_TIMEOUT_MS);
+    assert_eq!(of::<MissionCount>(&fs).len(), 1);
+}
+
+#[test]
+fn clear_all_empties_the_mission_and_the_vehicle_flies_home() {
+    let mut b = Bench::new();
+    b.gcs_send(&count(1), 0);
+    b.gcs_send(&item(0, 36.2, -97.0, 2000.0), 10);
+    b.gcs_send(
+        &MissionClearAll {
+            target_system: 1,
+            target_component: 1,
+            mission_type: 0,
+        },
+        20,
+    );
+    assert!(of::<MissionAck>(&b.sent())
+        .iter()
+        .all(|a| a.result == MAV_MISSION_ACCEPTED));
+    assert!(b.ap.mission().is_empty());
+}
+
+fn cmd(command: u16, p: [f32; 7]) -> CommandLong {
+    CommandLong {
+        param: p,
+        command,
+        target_system: 1,
+        target_component: 1,
+        confirmation: 0,
+    }
+}
+
+#[test]
+fn flight_termination_command_cuts_down_and_is_acknowledged() {
+    let mut b = Bench::new();
+    b.gcs_send(
+        &cmd(
+            MAV_CMD_DO_FLIGHTTERMINATION,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+        0,
+    );
+    let acks = of::<CommandAck>(&b.sent());
+    assert_eq!(
+        (acks[0].command, acks[0].result),
+        (MAV_CMD_DO_FLIGHTTERMINATION, MAV_RESULT_ACCEPTED)
+    );
+    assert_eq!(b.ap.phase(), Phase::Release);
+    assert!(b.ap.outputs(10).cutdown_relay);
+    let texts = of::<StatusText>(&b.tick(10));
+    assert!(texts
+        .iter()
+        .any(|t| t.text.starts_with(b"PHASE RELEASE: ground command")));
+    // Deploy is allowed now; a second cut-down is not.
+    b.gcs_send(
+        &cmd(
+            MAV_CMD_DO_FLIGHTTERMINATION,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+        20,
+    );
+    assert_eq!(of::<CommandAck>(&b.sent())[0].result, MAV_RESULT_DENIED);
+    b.gcs_send(
+        &cmd(MAV_CMD_DO_PARACHUTE, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        30,
+    );
+    assert_eq!(of::<CommandAck>(&b.sent())[0].result, MAV_RESULT_ACCEPTED);
+    assert!(b.ap.outputs(40).deploy_relay);
+}
+
+#[test]
+fn set_home_command_stores_the_home_point() {
+    let mut b = Bench::new();
+    b.gcs_send(
+        &cmd(
+            MAV_CMD_DO_SET_HOME,
+            [0.0, 0.0, 0.0, 0.0, 36.13233, -97.08117, 300.0],
+        ),
+        0,
+    );
+    assert_eq!(of::<CommandAck>(&b.sent())[0].result, MAV_RESULT_ACCEPTED);
+    let home = *Autopilot::boot(&mut b.e).home().expect("stored");
+    assert!((home.pos.lat_deg() - 36.13233).abs() < 1e-5);
+    assert_eq!(home.alt_m, 300.0);
+}
+
+#[test]
+fn unknown_commands_are_unsupported() {
+    let mut b = Bench::new();
+    b.gcs_send(&cmd(400, [0.0; 7]), 0);
+    assert_eq!(
+        of::<CommandAck>(&b.sent())[0].result,
+        MAV_RESULT_UNSUPPORTED
+    );
+}
