@@ -21,23 +21,35 @@ pub struct CrosswindLeg {
 /// or `None` if the crosswind exceeds the airspeed or the wind pushes it backwards.
 pub fn heading_for_track(track_deg: f64, wind: Wind, airspeed_mps: f64) -> Option<CrosswindLeg> {
     let t = track_deg.to_radians();
-    let (te, tn) = (t.sin(), t.cos()); // unit vector along the track
+    let (air_e, air_n, ground) = air_velocity_for_track((t.sin(), t.cos()), wind, airspeed_mps)?;
+    Some(CrosswindLeg {
+        heading_deg: air_e.atan2(air_n).to_degrees().rem_euclid(360.0),
+        ground_speed_mps: ground,
+    })
+}
+
+/// The same without angles, for inner loops: given the track's unit vector (east,
+/// north), the air velocity (east, north) to fly and the ground speed along the track.
+pub fn air_velocity_for_track(
+    track_unit: (f64, f64),
+    wind: Wind,
+    airspeed_mps: f64,
+) -> Option<(f64, f64, f64)> {
+    let (te, tn) = track_unit;
     let along = wind.east_mps * te + wind.north_mps * tn;
-    // Cross-track component to the right of the track (right normal = (tn, −te)).
+    // Cross-track wind to the right of the track (right normal = (tn, −te)).
     let cross_right = wind.east_mps * tn - wind.north_mps * te;
     if cross_right.abs() > airspeed_mps {
         return None;
     }
-    // Turn into the wind: sin δ = c / PS, δ measured to the right of the track.
-    let delta = -(cross_right / airspeed_mps).asin();
-    let ground = along + airspeed_mps * delta.cos();
+    // Cancel it: the air velocity's right component is −cross_right.
+    let right = -cross_right;
+    let forward = (airspeed_mps * airspeed_mps - right * right).sqrt();
+    let ground = along + forward;
     if ground <= 0.0 {
         return None;
     }
-    Some(CrosswindLeg {
-        heading_deg: (track_deg + delta.to_degrees()).rem_euclid(360.0),
-        ground_speed_mps: ground,
-    })
+    Some((forward * te + right * tn, forward * tn - right * te, ground))
 }
 
 #[cfg(test)]

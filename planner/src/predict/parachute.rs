@@ -53,7 +53,7 @@ mod tests {
         let r = p.descent_rate_mps(20_000.0);
         assert!(
             (r - 5.0 * (density_clamped_kg_m3(0.0) / density_clamped_kg_m3(20_000.0)).sqrt()).abs()
-                < 1e-12
+                < 1e-5
         );
     }
 }

@@ -5,9 +5,9 @@
 
 use super::{Stage, State, Velocity};
 use crate::canopy::CanopyPerformance;
-use crate::crosswind::heading_for_track;
-use crate::geo::{bearing_deg, ground_distance_m, GeoPoint};
-use crate::wind::WindField;
+use crate::crosswind::air_velocity_for_track;
+use crate::geo::{wrap_lon_deg, GeoPoint, EARTH_MEAN_RADIUS_M};
+use crate::wind::{Wind, WindField};
 
 pub const NAME: &str = "parafoil";
 
@@ -49,31 +49,37 @@ impl Parafoil {
         }
     }
 
-    /// The heading to fly now, or `None` to circle over the target.
-    pub fn heading_deg(
-        &self,
-        s: &State,
-        wind: crate::wind::Wind,
-        airspeed_mps: f64,
-    ) -> Option<f64> {
+    /// The air velocity (east, north) to fly now: toward the current waypoint, crabbing
+    /// across the wind when possible (else pointing straight at it); zero when circling
+    /// inside the capture radius of the final target.
+    pub fn air_velocity(&self, s: &State, wind: Wind, airspeed_mps: f64) -> (f64, f64) {
         match &self.steering {
-            Steering::Heading(h) => Some(*h),
+            Steering::Heading(h) => {
+                let h = h.to_radians();
+                (airspeed_mps * h.sin(), airspeed_mps * h.cos())
+            }
             Steering::Waypoints {
                 points,
                 capture_radius_m,
             } => {
-                let last = points.last()?;
+                let Some(last) = points.last() else {
+                    return (0.0, 0.0);
+                };
                 let next = points.iter().find(|p| p.alt_m < s.alt_m).unwrap_or(last);
-                let d = ground_distance_m(s.lat_deg, s.lon_deg, next.lat_deg, next.lon_deg);
-                if std::ptr::eq(next, last) && d <= *capture_radius_m {
-                    return None;
+                // Flat-earth offsets: waypoints are at most tens of km apart.
+                let north = (next.lat_deg - s.lat_deg).to_radians() * EARTH_MEAN_RADIUS_M;
+                let east = wrap_lon_deg(next.lon_deg - s.lon_deg).to_radians()
+                    * EARTH_MEAN_RADIUS_M
+                    * s.lat_deg.to_radians().cos();
+                let d = east.hypot(north);
+                if std::ptr::eq(next, last) && d <= *capture_radius_m || d == 0.0 {
+                    return (0.0, 0.0);
                 }
-                let track = bearing_deg(s.lat_deg, s.lon_deg, next.lat_deg, next.lon_deg);
-                // Crab across the wind when possible, else point straight at the waypoint.
-                Some(
-                    heading_for_track(track, wind, airspeed_mps)
-                        .map_or(track, |leg| leg.heading_deg),
-                )
+                let unit = (east / d, north / d);
+                match air_velocity_for_track(unit, wind, airspeed_mps) {
+                    Some((ae, an, _)) => (ae, an),
+                    None => (airspeed_mps * unit.0, airspeed_mps * unit.1),
+                }
             }
         }
     }
@@ -87,10 +93,7 @@ impl Stage for Parafoil {
     fn velocity(&self, s: &State, wind: &dyn WindField) -> Velocity {
         let w = wind.wind_at(s.t_s, s.lat_deg, s.lon_deg, s.alt_m);
         let v = self.canopy.airspeed_at(s.alt_m);
-        let (ae, an) = match self.heading_deg(s, w, v) {
-            Some(h) => (v * h.to_radians().sin(), v * h.to_radians().cos()),
-            None => (0.0, 0.0),
-        };
+        let (ae, an) = self.air_velocity(s, w, v);
         Velocity {
             east_mps: w.east_mps + ae,
             north_mps: w.north_mps + an,

@@ -1,0 +1,265 @@
+//! A scenario's flight end to end: build the stages, predict the flight, and plan the
+//! guided descent (regions, waypoints, nominal guided path).
+
+use crate::deploy::automatic_deployment_alt_m;
+use crate::geo::{ground_distance_m, GeoPoint, LocalFrame};
+use crate::predict::ascent::ConstantAscent;
+use crate::predict::final_approach::FinalApproach;
+use crate::predict::free_fall::FreeFall;
+use crate::predict::parachute::Parachute;
+use crate::predict::parafoil::{Parafoil, Steering};
+use crate::predict::{predict, Stage, State, Trajectory};
+use crate::region::{descent_stages, regions, Regions};
+use crate::scenario::{DeployAlt, Scenario, ScenarioError};
+use crate::waypoints::{plan_waypoints, MissionItem, WaypointPlan};
+use crate::wind::WindField;
+
+/// Altitude step of the automatic deployment-altitude scan, m.
+const DEPLOY_SCAN_STEP_M: f64 = 50.0;
+
+/// A predicted flight with its key points.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Prediction {
+    pub trajectory: Trajectory,
+    pub burst: State,
+    pub deployment: Option<State>,
+    pub landing: State,
+    pub deploy_alt_m: f64,
+    /// Ascent rate and burst altitude used (from balloon physics when given).
+    pub ascent_rate_mps: f64,
+    pub burst_alt_m: f64,
+    /// Distance from the landing to the target, if there is one, m.
+    pub miss_m: Option<f64>,
+}
+
+/// The guided-descent plan. The regions and waypoints cover the controlled descent
+/// from deployment to the final-approach aim point; the mission ends with the target.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub prediction: Prediction,
+    pub frame: LocalFrame,
+    pub regions: Regions,
+    pub waypoints: WaypointPlan,
+    /// The flight following the waypoints from deployment to the ground.
+    pub guided: Trajectory,
+    pub guided_miss_m: f64,
+    pub target: GeoPoint,
+}
+
+impl Plan {
+    /// The mission to upload: the waypoints down to the aim point, then the target itself.
+    pub fn mission(&self) -> Vec<MissionItem> {
+        let mut m = self.waypoints.mission();
+        m.push(MissionItem {
+            lat_deg: self.target.lat_deg,
+            lon_deg: self.target.lon_deg,
+            alt_m: self.target.alt_m,
+        });
+        m
+    }
+}
+
+fn ascent_stage(s: &Scenario) -> Result<ConstantAscent, ScenarioError> {
+    match (&s.ascent.balloon, s.ascent.rate_mps, s.ascent.burst_alt_m) {
+        (Some(b), _, _) => {
+            let e = b.estimate().map_err(ScenarioError::Invalid)?;
+            Ok(ConstantAscent {
+                rate_mps: e.ascent_rate_mps,
+                burst_alt_m: s.launch.alt_m + e.burst_alt_m,
+            })
+        }
+        (None, Some(rate_mps), Some(burst_alt_m)) => Ok(ConstantAscent {
+            rate_mps,
+            burst_alt_m,
+        }),
+        _ => Err(ScenarioError::Invalid("[ascent] is incomplete".into())),
+    }
+}
+
+/// Height step of the final-approach drift integration, m.
+const AIM_STEP_M: f64 = 10.0;
+
+/// Where to start the final-approach spiral so that its drift ends on the target: the
+/// target moved upwind by the wind drift of the spiral from `final_approach_agl_m`
+/// down to the ground, integrated in the column over the target at time `t_s`.
+pub fn final_approach_aim(s: &Scenario, wind: &dyn WindField, t_s: f64) -> Option<GeoPoint> {
+    let (p, target) = (s.parafoil.as_ref()?, s.target?);
+    let canopy = s.canopy()?;
+    let top = target.alt_m + p.final_approach_agl_m;
+    let (mut de, mut dn, mut z) = (0.0, 0.0, top);
+    while z > target.alt_m {
+        let dz = AIM_STEP_M.min(z - target.alt_m);
+        let mid = z - dz / 2.0;
+        let w = wind.wind_at(t_s, target.lat_deg, target.lon_deg, mid);
+        let dt = dz / canopy.sink_at(mid);
+        de += w.east_mps * dt;
+        dn += w.north_mps * dt;
+        z -= dz;
+    }
+    let frame = LocalFrame::new(target.lat_deg, target.lon_deg);
+    let (lat_deg, lon_deg) = frame.to_geo(-de, -dn);
+    Some(GeoPoint {
+        lat_deg,
+        lon_deg,
+        alt_m: top,
+    })
+}
+
+/// The canopy stages from deployment to the ground, steering to `steering` if a parafoil
+/// (by default homing on the final-approach aim point).
+fn canopy_stages(
+    s: &Scenario,
+    wind: &dyn WindField,
+    t_s: f64,
+    steering: Option<Steering>,
+) -> Vec<Box<dyn Stage>> {
+    let ground = s.ground_alt_m();
+    let mut out: Vec<Box<dyn Stage>> = Vec::new();
+    if let (Some(p), Some(canopy), Some(aim)) =
+        (&s.parafoil, s.canopy(), final_approach_aim(s, wind, t_s))
+    {
+        let steering = steering.unwrap_or(Steering::Waypoints {
+            points: vec![aim],
+            capture_radius_m: p.capture_radius_m,
+        });
+        out.push(Box::new(Parafoil {
+            canopy,
+            steering,
+            end_alt_m: ground + p.final_approach_agl_m,
+        }));
+        out.push(Box::new(FinalApproach {
+            sink_mps: p.sink_mps,
+            end_alt_m: ground,
+        }));
+    } else if let Some(c) = &s.parachute {
+        out.push(Box::new(Parachute {
+            sea_level_rate_mps: c.descent_rate_mps,
+            end_alt_m: ground,
+        }));
+    }
+    out
+}
+
+/// Predicts the scenario's flight: ascent, free fall to the deployment altitude
+/// (automatic or given), canopy flight homing on the target, final approach.
+pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction, ScenarioError> {
+    let ascent = ascent_stage(s)?;
+    let launch = State {
+        t_s: 0.0,
+        lat_deg: s.launch.lat_deg,
+        lon_deg: s.launch.lon_deg,
+        alt_m: s.launch.alt_m,
+    };
+    let up: Vec<Box<dyn Stage>> = vec![Box::new(ascent)];
+    let mut trajectory = predict(launch, &up, wind)?;
+    let burst = trajectory.landing().unwrap_or(launch);
+    let ground = s.ground_alt_m();
+    let deploy_alt_m = match (&s.parafoil, &s.parachute) {
+        (Some(p), _) => {
+            let canopy = s
+                .canopy()
+                .ok_or_else(|| ScenarioError::Invalid("no canopy".into()))?;
+            let top = burst.alt_m;
+            match p.deploy_alt_m {
+                DeployAlt::Metres(m) => m.min(top),
+                DeployAlt::Word(_) => automatic_deployment_alt_m(
+                    wind,
+                    &burst,
+                    &canopy,
+                    ground + p.final_approach_agl_m,
+                    top,
+                    DEPLOY_SCAN_STEP_M,
+                )?,
+            }
+        }
+        (None, Some(c)) => c.deploy_alt_m.unwrap_or(burst.alt_m).min(burst.alt_m),
+        (None, None) => burst.alt_m,
+    };
+    let mut down: Vec<Box<dyn Stage>> = Vec::new();
+    if deploy_alt_m < burst.alt_m {
+        if let Some(f) = s.free_fall {
+            down.push(Box::new(FreeFall {
+                mass_kg: f.mass_kg,
+                drag_coefficient: f.drag_coefficient,
+                area_m2: f.area_m2,
+                end_alt_m: deploy_alt_m,
+            }));
+        }
+    }
+    down.extend(canopy_stages(s, wind, burst.t_s, None));
+    let rest = predict(burst, &down, wind)?;
+    trajectory.stages.extend(rest.stages);
+    let landing = trajectory.landing().unwrap_or(burst);
+    let miss_m = s
+        .target
+        .map(|t| ground_distance_m(landing.lat_deg, landing.lon_deg, t.lat_deg, t.lon_deg));
+    Ok(Prediction {
+        deployment: trajectory.deployment(),
+        trajectory,
+        burst,
+        landing,
+        deploy_alt_m,
+        ascent_rate_mps: ascent.rate_mps,
+        burst_alt_m: ascent.burst_alt_m,
+        miss_m,
+    })
+}
+
+/// Plans the guided descent: regions from the predicted deployment point to the target,
+/// waypoints through the robust corridor, and the flight that follows them.
+pub fn plan_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Plan, ScenarioError> {
+    let (Some(canopy), Some(target), Some(p)) = (s.canopy(), s.target, &s.parafoil) else {
+        return Err(ScenarioError::Invalid(
+            "planning needs a [parafoil] and a [target]".into(),
+        ));
+    };
+    let prediction = predict_scenario(s, wind)?;
+    let deploy = prediction
+        .deployment
+        .ok_or_else(|| ScenarioError::Invalid("the prediction has no deployment".into()))?;
+    // Winds depend on altitude only in the planning model: take the column halfway
+    // between the deployment point and the target, at the deployment time.
+    let (col_lat, col_lon) = (
+        0.5 * (deploy.lat_deg + target.lat_deg),
+        0.5 * (deploy.lon_deg + target.lon_deg),
+    );
+    let column = |z: f64| wind.wind_at(deploy.t_s, col_lat, col_lon, z);
+    // The controlled descent ends where the final-approach spiral begins, over the aim point.
+    let aim = final_approach_aim(s, wind, deploy.t_s)
+        .ok_or_else(|| ScenarioError::Invalid("no aim point".into()))?;
+    let stages = descent_stages(column, &canopy, deploy.alt_m, aim.alt_m, s.plan.stage_m);
+    let frame = LocalFrame::new(deploy.lat_deg, deploy.lon_deg);
+    let aim_local = frame.to_local(aim.lat_deg, aim.lon_deg);
+    let regions = regions(&stages, (0.0, 0.0), aim_local, &s.uncertainty);
+    let waypoints = plan_waypoints(&regions, &frame, (0.0, 0.0), aim_local, &s.plan.waypoints)?;
+    let points: Vec<GeoPoint> = waypoints
+        .mission()
+        .iter()
+        .map(|m| GeoPoint {
+            lat_deg: m.lat_deg,
+            lon_deg: m.lon_deg,
+            alt_m: m.alt_m,
+        })
+        .collect();
+    let guided_stages = canopy_stages(
+        s,
+        wind,
+        deploy.t_s,
+        Some(Steering::Waypoints {
+            points,
+            capture_radius_m: p.capture_radius_m,
+        }),
+    );
+    let guided = predict(deploy, &guided_stages, wind)?;
+    let end = guided.landing().unwrap_or(deploy);
+    let guided_miss_m = ground_distance_m(end.lat_deg, end.lon_deg, target.lat_deg, target.lon_deg);
+    Ok(Plan {
+        prediction,
+        frame,
+        regions,
+        waypoints,
+        guided,
+        guided_miss_m,
+        target,
+    })
+}

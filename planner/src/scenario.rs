@@ -1,0 +1,299 @@
+//! Scenario files: a mission described in TOML (launch, ascent, free fall, canopy,
+//! target, winds, uncertainty, planning options). `planner/scenarios/example.toml` is
+//! the commented reference. Parsing is pure: a wind file named by the scenario is read
+//! by the caller and handed in as bytes.
+
+use serde::Deserialize;
+use thiserror::Error;
+
+use crate::canopy::CanopyPerformance;
+use crate::geo::GeoPoint;
+use crate::line_error::LineError;
+use crate::predict::balloon::BalloonSpec;
+use crate::region::Uncertainty;
+use crate::waypoints::WaypointOptions;
+use crate::wind::table::WindTable;
+use crate::wind::{ConstantWind, Wind, WindField};
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    pub launch: GeoPoint,
+    pub ascent: Ascent,
+    pub free_fall: Option<FreeFallSpec>,
+    pub parafoil: Option<ParafoilSpec>,
+    pub parachute: Option<ParachuteSpec>,
+    pub target: Option<GeoPoint>,
+    pub wind: WindSpec,
+    #[serde(default)]
+    pub uncertainty: Uncertainty,
+    #[serde(default)]
+    pub plan: PlanSpec,
+}
+
+/// Either a constant rate to a burst altitude or balloon physics.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ascent {
+    pub rate_mps: Option<f64>,
+    pub burst_alt_m: Option<f64>,
+    pub balloon: Option<BalloonSpec>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeFallSpec {
+    pub mass_kg: f64,
+    pub drag_coefficient: f64,
+    pub area_m2: f64,
+}
+
+/// Deployment altitude: `"auto"` (thesis App. B) or metres.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum DeployAlt {
+    Metres(f64),
+    Word(String),
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParafoilSpec {
+    pub airspeed_mps: f64,
+    pub sink_mps: f64,
+    #[serde(default = "yes")]
+    pub density_scaled: bool,
+    pub deploy_alt_m: DeployAlt,
+    /// Spiral inside this radius of the target, m (thesis: 50 ft).
+    #[serde(default = "default_capture_m")]
+    pub capture_radius_m: f64,
+    /// Final-approach spiral below this height above the target, m (thesis: 1000 ft).
+    #[serde(default = "default_final_m")]
+    pub final_approach_agl_m: f64,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_capture_m() -> f64 {
+    15.24
+}
+fn default_final_m() -> f64 {
+    304.8
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParachuteSpec {
+    pub descent_rate_mps: f64,
+    /// Open the parachute here instead of at burst (needs `[free_fall]`).
+    pub deploy_alt_m: Option<f64>,
+}
+
+/// Where the winds come from.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "source", rename_all = "lowercase")]
+pub enum WindSpec {
+    /// The thesis's table, inline (keys as in [`WindTable`]).
+    Table(WindTable),
+    /// One wind everywhere: `speed_mps`, `direction_deg` (blowing from).
+    Constant { speed_mps: f64, direction_deg: f64 },
+    /// A file, read by the caller: `path` (relative to the scenario) and `format`.
+    File { path: String, format: WindFormat },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WindFormat {
+    Table,
+    Wyoming,
+    Csv,
+    /// Winds measured on the ascent of a recorded flight (NMEA log).
+    Nmea,
+    Gfs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanSpec {
+    /// Height of each region stage, m.
+    pub stage_m: f64,
+    /// Export every this many stage boundaries as GeoJSON (the landing always).
+    pub region_every: usize,
+    #[serde(flatten)]
+    pub waypoints: WaypointOptions,
+}
+
+impl Default for PlanSpec {
+    fn default() -> Self {
+        Self {
+            stage_m: 100.0,
+            region_every: 5,
+            waypoints: WaypointOptions::default(),
+        }
+    }
+}
+
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    #[error("scenario {0}")]
+    Syntax(LineError),
+    #[error("scenario: {0}")]
+    Invalid(String),
+    #[error("wind file: {0}")]
+    WindFile(LineError),
+    #[cfg(feature = "grib")]
+    #[error("wind file: {0}")]
+    Gfs(#[from] crate::wind::gfs::GfsError),
+    #[error("{0}")]
+    Predict(#[from] crate::predict::PredictError),
+    #[error("{0}")]
+    Deploy(#[from] crate::deploy::DeployError),
+    #[error("{0}")]
+    Waypoints(#[from] crate::waypoints::WaypointError),
+}
+
+impl std::str::FromStr for Scenario {
+    type Err = ScenarioError;
+
+    /// Parses and checks a scenario; syntax errors name their line.
+    fn from_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = toml::from_str(text).map_err(|e| {
+            let line = e.span().map_or(1, |sp| {
+                text[..sp.start.min(text.len())].matches('\n').count() + 1
+            });
+            ScenarioError::Syntax(LineError::new(line, e.message().trim().to_string()))
+        })?;
+        s.validate().map_err(ScenarioError::Invalid)?;
+        Ok(s)
+    }
+}
+
+impl Scenario {
+    fn validate(&self) -> Result<(), String> {
+        let a = &self.ascent;
+        match (a.rate_mps, a.burst_alt_m, &a.balloon) {
+            (Some(r), Some(b), None) if r > 0.0 && b > self.launch.alt_m => {}
+            (None, None, Some(_)) => {}
+            _ => return Err("[ascent] needs rate_mps > 0 and burst_alt_m above the launch, or a [ascent.balloon] table, not both".into()),
+        }
+        if self.parafoil.is_some() == self.parachute.is_some() {
+            return Err("give exactly one of [parafoil] or [parachute]".into());
+        }
+        if let Some(p) = &self.parafoil {
+            if p.airspeed_mps <= 0.0 || p.sink_mps <= 0.0 {
+                return Err("[parafoil] airspeed_mps and sink_mps must be positive".into());
+            }
+            if let DeployAlt::Word(w) = &p.deploy_alt_m {
+                if w != "auto" {
+                    return Err(format!(
+                        "[parafoil] deploy_alt_m must be \"auto\" or metres, found {w:?}"
+                    ));
+                }
+            }
+            if self.free_fall.is_none() {
+                return Err(
+                    "[parafoil] needs [free_fall] for the fall from burst to deployment".into(),
+                );
+            }
+            if self.target.is_none() {
+                return Err("[parafoil] needs a [target] to steer to".into());
+            }
+        }
+        if let Some(p) = &self.parachute {
+            if p.descent_rate_mps <= 0.0 {
+                return Err("[parachute] descent_rate_mps must be positive".into());
+            }
+            if p.deploy_alt_m.is_some() && self.free_fall.is_none() {
+                return Err("[parachute] deploy_alt_m needs [free_fall]".into());
+            }
+        }
+        if let WindSpec::Table(t) = &self.wind {
+            t.validate().map_err(|e| format!("[wind] {e}"))?;
+        }
+        if self.plan.stage_m <= 0.0 {
+            return Err("[plan] stage_m must be positive".into());
+        }
+        Ok(())
+    }
+
+    /// The wind file the caller must read, if the scenario names one.
+    pub fn wind_file(&self) -> Option<(&str, WindFormat)> {
+        match &self.wind {
+            WindSpec::File { path, format } => Some((path.as_str(), *format)),
+            _ => None,
+        }
+    }
+
+    /// Builds the wind field; `file` holds the bytes of [`Scenario::wind_file`].
+    pub fn wind_field(&self, file: Option<&[u8]>) -> Result<Box<dyn WindField>, ScenarioError> {
+        match &self.wind {
+            WindSpec::Table(t) => Ok(Box::new(t.to_profile())),
+            WindSpec::Constant {
+                speed_mps,
+                direction_deg,
+            } => Ok(Box::new(ConstantWind(Wind::from_speed_and_direction_from(
+                *speed_mps,
+                *direction_deg,
+            )))),
+            WindSpec::File { format, path } => {
+                let bytes = file.ok_or_else(|| {
+                    ScenarioError::Invalid(format!("wind file {path} was not provided"))
+                })?;
+                parse_wind_file(*format, bytes)
+            }
+        }
+    }
+
+    pub fn canopy(&self) -> Option<CanopyPerformance> {
+        self.parafoil.as_ref().map(|p| CanopyPerformance {
+            airspeed_mps: p.airspeed_mps,
+            sink_mps: p.sink_mps,
+            density_scaled: p.density_scaled,
+        })
+    }
+
+    /// Ground altitude at the landing: the target's, else the launch site's.
+    pub fn ground_alt_m(&self) -> f64 {
+        self.target.map_or(self.launch.alt_m, |t| t.alt_m)
+    }
+}
+
+/// Reads a wind file in the given format.
+pub fn parse_wind_file(
+    format: WindFormat,
+    bytes: &[u8],
+) -> Result<Box<dyn WindField>, ScenarioError> {
+    let text = || String::from_utf8_lossy(bytes).into_owned();
+    Ok(match format {
+        WindFormat::Table => Box::new(
+            crate::wind::table::parse(&text())
+                .map_err(ScenarioError::WindFile)?
+                .to_profile(),
+        ),
+        WindFormat::Wyoming => Box::new(
+            crate::wind::sounding::parse_wyoming(&text()).map_err(ScenarioError::WindFile)?,
+        ),
+        WindFormat::Csv => {
+            Box::new(crate::wind::csv::parse_csv(&text()).map_err(ScenarioError::WindFile)?)
+        }
+        WindFormat::Nmea => {
+            let track = crate::track::parse_nmea(&text()).map_err(ScenarioError::WindFile)?;
+            Box::new(crate::wind::ascent::winds_from_ascent(
+                &track.fixes,
+                crate::replay::WIND_BIN_M,
+                crate::replay::WIND_MIN_SPAN_S,
+            ))
+        }
+        #[cfg(feature = "grib")]
+        WindFormat::Gfs => Box::new(crate::wind::gfs::GfsWind::from_grib2(bytes)?),
+        #[cfg(not(feature = "grib"))]
+        WindFormat::Gfs => {
+            return Err(ScenarioError::Invalid(
+                "this build has no GRIB support (feature `grib`)".into(),
+            ))
+        }
+    })
+}

@@ -1,0 +1,92 @@
+//! The example scenario in planner/scenarios: parses, predicts and plans.
+
+use homeward_planner::mission::{plan_scenario, predict_scenario};
+use std::str::FromStr;
+
+use homeward_planner::scenario::{Scenario, ScenarioError};
+
+fn example() -> Scenario {
+    let text = include_str!("../scenarios/example.toml");
+    Scenario::from_str(text).unwrap()
+}
+
+#[test]
+fn example_prediction_bursts_deploys_where_the_wind_drops_below_airspeed_and_lands() {
+    let s = example();
+    let wind = s.wind_field(None).unwrap();
+    let p = predict_scenario(&s, wind.as_ref()).unwrap();
+    println!(
+        "deploy {:.0} m, burst {:?}, landing {:?}, miss {:?}",
+        p.deploy_alt_m, p.burst, p.landing, p.miss_m
+    );
+    assert!((p.burst.alt_m - 28_000.0).abs() < 1e-3);
+    let d = p.deployment.unwrap();
+    assert!((d.alt_m - p.deploy_alt_m).abs() < 1e-3);
+    // The table's wind reaches 9 m/s (sea-level airspeed) between the 3 km (8 m/s) and
+    // 5 km (12 m/s) levels; the airspeed grows aloft, so the crossing is a bit higher.
+    assert!(
+        p.deploy_alt_m > 3_000.0 && p.deploy_alt_m < 5_000.0,
+        "{}",
+        p.deploy_alt_m
+    );
+    assert!((p.landing.alt_m - 1_500.0).abs() < 1e-3);
+    // Homing on the upwind aim point, the spiral drifts onto the target.
+    assert!(p.miss_m.unwrap() < 60.0, "{:?}", p.miss_m);
+    let names: Vec<_> = p.trajectory.stages.iter().map(|s| s.stage).collect();
+    assert_eq!(names, ["ascent", "free_fall", "parafoil", "final_approach"]);
+}
+
+#[test]
+fn example_plan_reaches_the_target_through_its_waypoints() {
+    let s = example();
+    let wind = s.wind_field(None).unwrap();
+    let plan = plan_scenario(&s, wind.as_ref()).unwrap();
+    assert_eq!(plan.regions.scenario_count, 162);
+    assert!(plan.waypoints.waypoints.len() >= 3);
+    println!(
+        "guided miss {:.1} m with {} waypoints",
+        plan.guided_miss_m,
+        plan.waypoints.waypoints.len()
+    );
+    // Flying the waypoints in the same winds, the spiral from the aim point drifts onto
+    // the target: the miss is the capture circle plus a step's drift, not the ~400 m
+    // the low-level wind would carry a spiral started over the target.
+    assert!(plan.guided_miss_m < 60.0, "{}", plan.guided_miss_m);
+    let m = plan.mission();
+    let t = s.target.unwrap();
+    assert_eq!(
+        *m.last().unwrap(),
+        homeward_planner::waypoints::MissionItem {
+            lat_deg: t.lat_deg,
+            lon_deg: t.lon_deg,
+            alt_m: t.alt_m
+        }
+    );
+}
+
+#[test]
+fn a_misspelt_key_is_reported_on_its_line() {
+    let text =
+        include_str!("../scenarios/example.toml").replace("sink_mps = 3.0", "sink_mph = 3.0");
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("sink_mph"))
+        .unwrap()
+        + 1;
+    match Scenario::from_str(&text) {
+        Err(ScenarioError::Syntax(e)) => assert_eq!(e.line, line, "{e}"),
+        other => panic!("expected a syntax error, got {other:?}"),
+    }
+}
+
+#[test]
+fn both_parafoil_and_parachute_is_rejected() {
+    let text = format!(
+        "{}\n[parachute]\ndescent_rate_mps = 5.0\n",
+        include_str!("../scenarios/example.toml")
+    );
+    assert!(matches!(
+        Scenario::from_str(&text),
+        Err(ScenarioError::Invalid(_))
+    ));
+}
