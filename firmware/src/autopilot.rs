@@ -84,7 +84,9 @@ pub struct Autopilot {
     phases: PhaseMachine,
     mission: Mission,
     home: Option<Waypoint>,
-    home_stored: bool,
+    /// The home taken from the first fix still has to be written to EEPROM (done in `tick`,
+    /// outside the timed guidance step: an EEPROM byte takes 3.4 ms).
+    home_unsaved: bool,
     last_nav: Option<GuidanceOutputs>,
     servo_us: u16,
     cutdown_until_ms: Option<u32>,
@@ -111,7 +113,7 @@ impl Autopilot {
             phases: PhaseMachine::new(),
             mission,
             home,
-            home_stored: home.is_some(),
+            home_unsaved: false,
             last_nav: None,
             cutdown_until_ms: None,
             deploy_until_ms: None,
@@ -176,7 +178,7 @@ impl Autopilot {
     }
 
     /// One guidance step: the phase machine and the steering act on an accepted fix only.
-    pub fn on_gps_event<E: Eeprom>(&mut self, ev: GpsEvent, e: &mut E) {
+    pub fn on_gps_event(&mut self, ev: GpsEvent) {
         match ev {
             GpsEvent::Rejected(fault) => {
                 self.gps_ok = false;
@@ -193,13 +195,13 @@ impl Autopilot {
                     self.events.push(Event::GpsRecovered);
                 }
                 self.gps_ok = true;
-                self.step_fix(&fix, e);
+                self.step_fix(&fix);
             }
         }
     }
 
     /// The guidance step proper, for a fix that passed validation (the simulator calls this).
-    pub fn step_fix<E: Eeprom>(&mut self, fix: &Fix, e: &mut E) {
+    pub fn step_fix(&mut self, fix: &Fix) {
         self.last_fix_ms = Some(fix.time_ms);
         if self.home.is_none() && self.phases.phase() == Phase::Prelaunch {
             // No stored home: the launch site is the best fallback target we have.
@@ -208,10 +210,7 @@ impl Autopilot {
                 alt_m: fix.alt_m,
             };
             self.home = Some(h);
-            if !self.home_stored {
-                storage::save_home(e, &h);
-                self.home_stored = true;
-            }
+            self.home_unsaved = true;
             self.events.push(Event::HomeSet);
         }
         let ground_alt_m = self.home.map(|h| h.alt_m).unwrap_or(0.0);
@@ -282,8 +281,15 @@ impl Autopilot {
         self.servo_us = servo_us(open_loop_steer_deg(cmd, &self.params), &self.params);
     }
 
-    /// Periodic housekeeping (every main-loop pass): stale-fix detection and relay timing.
-    pub fn tick(&mut self, now_ms: u32) -> Outputs {
+    /// Periodic housekeeping (every main-loop pass): stale-fix detection, relay timing and
+    /// deferred EEPROM writes.
+    pub fn tick<E: Eeprom>(&mut self, now_ms: u32, e: &mut E) -> Outputs {
+        if self.home_unsaved {
+            self.home_unsaved = false;
+            if let Some(h) = self.home {
+                storage::save_home(e, &h);
+            }
+        }
         let stale_ms = (self.params.get(Param::GpsStaleS) * 1000.0) as u32;
         let stale = matches!(self.last_fix_ms, Some(t) if now_ms.wrapping_sub(t) > stale_ms);
         if stale {
@@ -348,7 +354,7 @@ impl Autopilot {
     pub fn set_home<E: Eeprom>(&mut self, home: Waypoint, e: &mut E) {
         storage::save_home(e, &home);
         self.home = Some(home);
-        self.home_stored = true;
+        self.home_unsaved = false;
         self.events.push(Event::HomeSet);
     }
 
@@ -412,7 +418,7 @@ mod tests {
         let mut ap = Autopilot::boot(&mut e);
         assert!(ap.route().is_empty());
         let launch = GeoPoint::from_deg(36.1, -97.1);
-        ap.step_fix(&fix(0, launch, 300.0, 0.0, 0.0), &mut e);
+        ap.step_fix(&fix(0, launch, 300.0, 0.0, 0.0));
         assert_eq!(
             ap.route(),
             &[Waypoint {
@@ -420,7 +426,8 @@ mod tests {
                 alt_m: 300.0
             }]
         );
-        // ... and it was stored, so a reboot keeps it.
+        // ... and it is stored by the next tick, so a reboot keeps it.
+        ap.tick(100, &mut e);
         assert_eq!(Autopilot::boot(&mut e).home().map(|h| h.pos), Some(launch));
     }
 
@@ -457,8 +464,8 @@ mod tests {
             &mut e,
         );
         let mut t = 0;
-        let mut step = |ap: &mut Autopilot, alt: f32, climb: f32, e: &mut RamEeprom| {
-            ap.step_fix(&fix(t, pos, alt, climb, 180.0), e);
+        let mut step = |ap: &mut Autopilot, alt: f32, climb: f32, _e: &mut RamEeprom| {
+            ap.step_fix(&fix(t, pos, alt, climb, 180.0));
             t += 1;
             ap.outputs(t * 1000 - 999)
         };
@@ -511,16 +518,16 @@ mod tests {
         let pos = GeoPoint::from_deg(36.1, -97.1);
         assert!(ap.command_cutdown(0));
         for k in 0..7 {
-            ap.step_fix(&fix(k, pos, 20000.0 - 50.0 * k as f32, -50.0, 0.0), &mut e);
+            ap.step_fix(&fix(k, pos, 20000.0 - 50.0 * k as f32, -50.0, 0.0));
         }
         assert!(ap.command_deploy(7000));
         for k in 8..15 {
-            ap.step_fix(&fix(k, pos, 10000.0 - 5.0 * k as f32, -5.0, 90.0), &mut e);
+            ap.step_fix(&fix(k, pos, 10000.0 - 5.0 * k as f32, -5.0, 90.0));
         }
         assert_eq!(ap.phase(), Phase::Control);
-        let out = ap.tick(14_500);
+        let out = ap.tick(14_500, &mut e);
         assert_ne!(out.servo_us, 1600);
-        let out = ap.tick(18_001);
+        let out = ap.tick(18_001, &mut e);
         assert!(!ap.gps_ok());
         assert_eq!(out.servo_us, 1600, "SAFE_STEER 5° of 25° → 1500 + 100 µs");
     }

@@ -9,7 +9,9 @@ use crate::mathf::{atan2, sin_cos, sqrt};
 /// Mean Earth radius (IUGG), metres.
 pub const EARTH_RADIUS_M: f32 = 6_371_008.8;
 const E7_TO_RAD: f32 = core::f32::consts::PI / 180.0 * 1e-7;
-const HALF_TURN_E7: i64 = 1_800_000_000;
+const HALF_TURN_E7: i32 = 1_800_000_000;
+/// 360° in degE7 does not fit an i32; as a wrapping quantity it is 3.6e9 − 2^32.
+const FULL_TURN_E7: i32 = (3_600_000_000u32) as i32;
 
 /// A horizontal position, WGS-84 degrees × 1e7.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -44,15 +46,21 @@ impl GeoPoint {
     }
 }
 
-/// Longitude difference `to − from` wrapped into (−180°, 180°], in degE7.
+/// Longitude difference `to − from` wrapped into (−180°, 180°], in degE7, in i32 arithmetic.
+/// The true difference (up to ±360°) may overflow i32; the wrapped difference is still right
+/// modulo 2^32, and the wanted result always fits, so one wrapping turn fixes it.
 fn dlon_e7(from: &GeoPoint, to: &GeoPoint) -> i32 {
-    let mut d = to.lon_deg_e7 as i64 - from.lon_deg_e7 as i64;
-    if d > HALF_TURN_E7 {
-        d -= 2 * HALF_TURN_E7;
-    } else if d <= -HALF_TURN_E7 {
-        d += 2 * HALF_TURN_E7;
+    let d = to.lon_deg_e7.wrapping_sub(from.lon_deg_e7);
+    let east = to.lon_deg_e7 > from.lon_deg_e7;
+    let west = to.lon_deg_e7 < from.lon_deg_e7;
+    // A sign opposite to the true direction means the subtraction overflowed (|true| ≥ 2^31).
+    if east && !(0..=HALF_TURN_E7).contains(&d) {
+        d.wrapping_sub(FULL_TURN_E7)
+    } else if west && !(-HALF_TURN_E7 + 1..=0).contains(&d) {
+        d.wrapping_add(FULL_TURN_E7)
+    } else {
+        d
     }
-    d as i32
 }
 
 /// Initial bearing and distance of the great circle `from` → `to`.
@@ -67,7 +75,8 @@ pub struct Leg {
 /// haversine distance. The denominator is evaluated as `sin Δφ + 2 sin φ1 cos φ2 sin²(Δλ/2)`
 /// (the same quantity) so that nothing cancels at short range in single precision.
 pub fn leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
-    let dphi = (to.lat_deg_e7 as i64 - from.lat_deg_e7 as i64) as f32 * E7_TO_RAD;
+    // |lat| <= 90e7, so the difference fits an i32 (and i32 → f32 is cheaper than i64 → f32).
+    let dphi = to.lat_deg_e7.wrapping_sub(from.lat_deg_e7) as f32 * E7_TO_RAD;
     let dlam = dlon_e7(from, to) as f32 * E7_TO_RAD;
     let (sin_p1, cos_p1) = sin_cos(from.lat_deg_e7 as f32 * E7_TO_RAD);
     let (_, cos_p2) = sin_cos(to.lat_deg_e7 as f32 * E7_TO_RAD);
@@ -86,7 +95,16 @@ pub fn leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
     }
     let a = sh_phi * sh_phi + cos_p1 * cos_p2 * sh_lam * sh_lam;
     let a = a.clamp(0.0, 1.0);
-    let distance_m = 2.0 * EARTH_RADIUS_M * atan2(sqrt(a), sqrt(1.0 - a));
+    let h = sqrt(a);
+    // Central angle 2·asin(h). Below h = 0.1 (about 1270 km) the odd series to h^5 is exact to
+    // 5e-9 and saves the AVR a second square root and an arctangent.
+    let c = if h < 0.1 {
+        let h2 = h * h;
+        2.0 * h * (1.0 + h2 * (1.0 / 6.0 + h2 * (3.0 / 40.0)))
+    } else {
+        2.0 * atan2(h, sqrt(1.0 - a))
+    };
+    let distance_m = EARTH_RADIUS_M * c;
     Leg {
         bearing_deg,
         distance_m,
@@ -173,6 +191,38 @@ mod tests {
             "{}",
             l.distance_m
         );
+    }
+
+    #[test]
+    fn longitude_differences_beyond_half_a_turn_go_the_other_way_round() {
+        let at = |lon_a: f64, lon_b: f64| {
+            dlon_e7(
+                &GeoPoint::from_deg(0.0, lon_a),
+                &GeoPoint::from_deg(0.0, lon_b),
+            )
+        };
+        assert_eq!(at(179.5, -179.5), 10_000_000);
+        assert_eq!(at(-179.5, 179.5), -10_000_000);
+        assert_eq!(at(-100.0, 100.0), -1_600_000_000);
+        assert_eq!(at(100.0, -100.0), 1_600_000_000);
+        assert_eq!(at(-180.0, 180.0), 0);
+        assert_eq!(at(0.0, 180.0), 1_800_000_000);
+        assert_eq!(at(0.0, -180.0), 1_800_000_000);
+        assert_eq!(at(10.0, 20.0), 100_000_000);
+    }
+
+    #[test]
+    fn distance_is_continuous_where_the_short_range_series_hands_over() {
+        // h = 0.1 is a central angle of 2·asin(0.1) = 11.479°: compare both sides along a meridian.
+        let o = GeoPoint::from_deg(0.0, 0.0);
+        for deg in [11.4, 11.47, 11.49, 11.6] {
+            let l = leg(&o, &GeoPoint::from_deg(deg, 0.0));
+            assert!(
+                close(l.distance_m, M_PER_DEG * deg, 2.0),
+                "{deg}: {}",
+                l.distance_m
+            );
+        }
     }
 
     #[test]

@@ -11,9 +11,14 @@ const TAN_PI_8: f32 = 0.414_213_57;
 
 /// (sin x, cos x) for |x| up to a few thousand radians.
 pub fn sin_cos(x: f32) -> (f32, f32) {
-    let k = (x * (2.0 / PI) + if x >= 0.0 { 0.5 } else { -0.5 }) as i32;
-    let kf = k as f32;
-    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
+    // Most calls (latitudes, half-differences) are already within ±π/4: skip the reduction.
+    let (k, r) = if x.abs() <= FRAC_PI_4 {
+        (0, x)
+    } else {
+        let k = (x * (2.0 / PI) + if x >= 0.0 { 0.5 } else { -0.5 }) as i32;
+        let kf = k as f32;
+        (k, (x - kf * PIO2_HI) - kf * PIO2_LO)
+    };
     let r2 = r * r;
     // Taylor terms to r^7 / r^8: the first dropped term is < 3e-7 on |r| <= π/4.
     let s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0))));
@@ -64,7 +69,8 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     }
 }
 
-/// Square root by three Newton steps from the exponent-halving bit trick; 0 for x <= 0.
+/// Square root by two Newton steps from the exponent-halving bit trick (initial error < 4 %,
+/// then 7e-4, then < 3e-7); 0 for x <= 0.
 pub fn sqrt(x: f32) -> f32 {
     if x <= 0.0 || x.is_nan() {
         return 0.0;
@@ -73,7 +79,7 @@ pub fn sqrt(x: f32) -> f32 {
         return x;
     }
     let mut g = f32::from_bits(0x1FBD_1DF5 + (x.to_bits() >> 1));
-    for _ in 0..3 {
+    for _ in 0..2 {
         g = 0.5 * (g + x / g);
     }
     g

@@ -334,14 +334,18 @@ fn parse_vtg(f: &mut Fields) -> Result<Vtg, NmeaError> {
     })
 }
 
-/// Unsigned decimal digits to (integer value, digit count); None on any non-digit.
-fn digits(s: &[u8]) -> Option<(u64, u32)> {
-    let mut v: u64 = 0;
+/// Unsigned decimal digits to (integer value, digit count); None on any non-digit or above
+/// 9 digits (u32 arithmetic only: 64-bit division costs ~3 KiB of AVR flash).
+fn digits(s: &[u8]) -> Option<(u32, u32)> {
+    if s.len() > 9 {
+        return None;
+    }
+    let mut v: u32 = 0;
     for &c in s {
-        if !c.is_ascii_digit() || v > 1_000_000_000_000 {
+        if !c.is_ascii_digit() {
             return None;
         }
-        v = v * 10 + (c - b'0') as u64;
+        v = v * 10 + (c - b'0') as u32;
     }
     Some((v, s.len() as u32))
 }
@@ -357,7 +361,7 @@ fn split_decimal(s: &[u8]) -> Option<(&[u8], &[u8])> {
     })
 }
 
-const POW10: [u64; 10] = [
+const POW10: [u32; 10] = [
     1,
     10,
     100,
@@ -421,7 +425,7 @@ fn parse_time(s: &[u8]) -> Option<u32> {
     let fp = &fp[..fp.len().min(3)];
     let (frac, n) = digits(fp)?;
     let ms = frac * POW10[3 - n as usize];
-    Some(((h * 3600 + m * 60 + sec) * 1000 + ms) as u32)
+    Some((h * 3600 + m * 60 + sec) * 1000 + ms)
 }
 
 #[cfg(test)]

@@ -1,49 +1,78 @@
 //! Homeward autopilot on the ArduPilot Mega (ATmega2560 / ATmega1280).
-//! All decisions live in `homeward-firmware`; this binary only moves bytes and pins.
+//! All decisions live in `homeward-firmware`; this binary only moves bytes, time and pins.
 #![no_std]
 #![no_main]
 #![feature(asm_experimental_arch, abi_avr_interrupt)]
 
+mod board;
 mod hal;
 
-use homeward_firmware::mavlink::msg::Heartbeat;
-use homeward_firmware::mavlink::{
-    FrameWriter, COMPONENT_ID, MAV_AUTOPILOT_GENERIC, MAV_TYPE_PARAFOIL, MAX_FRAME, SYSTEM_ID,
-};
+use core::mem::MaybeUninit;
+use core::ptr::addr_of_mut;
 
-/// Link baud on USART0 (3DR radio default).
-const LINK_BAUD: u32 = 57_600;
+use homeward_firmware::autopilot::Autopilot;
+use homeward_firmware::gps::GpsEvent;
+use homeward_firmware::link::Link;
+
+use board::{AvrEeprom, LinkTx, GPS_BAUD, LINK_BAUD};
+
+// Soft-float comes from avr-libc's hand-written assembly (libm.a), linked ahead of
+// compiler_builtins' generic Rust versions: several times faster and smaller on an 8-bit core.
+#[link(name = "m")]
+extern "C" {}
+
+/// The vehicle state lives in .bss (not on the stack) so that avr-size's static SRAM figure
+/// is the real memory bill.
+static mut AUTOPILOT: MaybeUninit<Autopilot> = MaybeUninit::uninit();
+static mut LINK: Link = Link::new();
 
 #[no_mangle]
 pub extern "C" fn main() -> ! {
     hal::pins::init();
     hal::clock::init();
     hal::uart::USART0.init(LINK_BAUD);
-    hal::servo::init(1500);
+    hal::uart::USART1.init(GPS_BAUD);
+    let mut ee = AvrEeprom;
+    // SAFETY: main is the only user of these statics (ISRs touch only the HAL rings).
+    let (ap, link) = unsafe {
+        let ap = (*addr_of_mut!(AUTOPILOT)).write(Autopilot::boot(&mut ee));
+        (ap, &mut *addr_of_mut!(LINK))
+    };
+    let mut servo_us = ap.outputs(0).servo_us;
+    hal::servo::init(servo_us);
     hal::interrupt::enable();
 
-    let mut writer = FrameWriter::new(SYSTEM_ID, COMPONENT_ID);
-    let mut frame = [0u8; MAX_FRAME];
-    let mut next_hb_ms = 0u32;
+    let mut tx = LinkTx;
     loop {
         let now = hal::clock::now_ms();
-        if now.wrapping_sub(next_hb_ms) < 0x8000_0000 {
-            next_hb_ms = next_hb_ms.wrapping_add(1000);
-            let hb = Heartbeat {
-                custom_mode: 0,
-                mav_type: MAV_TYPE_PARAFOIL,
-                autopilot: MAV_AUTOPILOT_GENERIC,
-                base_mode: 0,
-                system_status: 3,
-                mavlink_version: 3,
-            };
-            let n = writer.write(&hb, &mut frame);
-            hal::uart::USART0.write(&frame[..n]);
+        while let Some(b) = hal::uart::USART1.read() {
+            if let Some(ev) = ap.gps_byte(b, now) {
+                let accepted = matches!(ev, GpsEvent::Accepted(_));
+                // PB7 brackets exactly one guidance step for the emulator's cycle count.
+                hal::pins::set_marker(accepted);
+                ap.on_gps_event(ev);
+                hal::pins::set_marker(false);
+            }
         }
+        while let Some(b) = hal::uart::USART0.read() {
+            link.on_byte(b, now, ap, &mut ee, &mut tx);
+        }
+        let out = ap.tick(now, &mut ee);
+        if out.servo_us != servo_us {
+            servo_us = out.servo_us;
+            hal::servo::set_pulse_us(servo_us);
+        }
+        hal::pins::set_cutdown(out.cutdown_relay);
+        hal::pins::set_deploy(out.deploy_relay);
+        link.tick(now, ap, &mut tx);
     }
 }
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
+    // Fail safe: servo to neutral, relays off, stop.
+    hal::servo::set_pulse_us(1500);
+    hal::pins::set_cutdown(false);
+    hal::pins::set_deploy(false);
     loop {}
 }

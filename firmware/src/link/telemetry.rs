@@ -67,7 +67,7 @@ pub(super) fn send_all<S: Sink>(link: &mut Link, now_ms: u32, ap: &Autopilot, ou
     if let Some(raw) = ap.gps.last_raw {
         let fix = ap.gps.last_fix();
         let gps = GpsRawInt {
-            time_usec: now_ms as u64 * 1000,
+            time_usec: now_ms as u64 * 1000, // boot time (no UTC date without RMC)
             lat_e7: raw.lat_deg_e7,
             lon_e7: raw.lon_deg_e7,
             alt_mm: (raw.alt_m * 1000.0) as i32,

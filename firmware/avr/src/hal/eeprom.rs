@@ -10,8 +10,6 @@ const EERE: u8 = 1 << 0;
 const EEPE: u8 = 1 << 1;
 const EEMPE: u8 = 1 << 2;
 
-pub const SIZE: usize = 4096;
-
 fn wait_ready() {
     while rd(EECR) & EEPE != 0 {}
 }

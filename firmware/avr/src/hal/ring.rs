@@ -3,12 +3,12 @@
 use core::cell::UnsafeCell;
 use core::sync::atomic::{compiler_fence, Ordering};
 
-/// 2^N-byte ring; indices are u8 so reads and writes of them are atomic on the AVR.
+/// N-byte ring (N a power of two, at most 256); indices are u8 so that reading or writing
+/// one is atomic on the AVR. A full RX ring drops the new byte (the parsers resynchronise).
 pub struct Ring<const N: usize> {
     buf: UnsafeCell<[u8; N]>,
     head: UnsafeCell<u8>,
     tail: UnsafeCell<u8>,
-    dropped: UnsafeCell<u16>,
 }
 
 // SAFETY: one side only writes `head` (producer), the other only `tail` (consumer); u8 access is atomic.
@@ -22,7 +22,6 @@ impl<const N: usize> Ring<N> {
             buf: UnsafeCell::new([0; N]),
             head: UnsafeCell::new(0),
             tail: UnsafeCell::new(0),
-            dropped: UnsafeCell::new(0),
         }
     }
 
@@ -33,8 +32,6 @@ impl<const N: usize> Ring<N> {
             let head = core::ptr::read_volatile(self.head.get());
             let next = head.wrapping_add(1) & Self::MASK;
             if next == core::ptr::read_volatile(self.tail.get()) {
-                let d = self.dropped.get();
-                *d = (*d).saturating_add(1);
                 return false;
             }
             (*self.buf.get())[head as usize] = b;
@@ -66,11 +63,5 @@ impl<const N: usize> Ring<N> {
             core::ptr::write_volatile(self.tail.get(), tail.wrapping_add(1) & Self::MASK);
             Some(b)
         }
-    }
-
-    /// Bytes lost because the ring was full (RX overruns).
-    pub fn dropped(&self) -> u16 {
-        // SAFETY: a torn read of a diagnostic counter is harmless.
-        unsafe { core::ptr::read_volatile(self.dropped.get()) }
     }
 }

@@ -3,11 +3,12 @@
 use super::ring::Ring;
 use super::{rd, wr, F_CPU_HZ};
 
-/// Register block of one USART (UCSRnA at `base`, then B, C, _, UBRRnL, UBRRnH, UDRn).
-pub struct Usart {
+/// Register block of one USART (UCSRnA at `base`, then B, C, _, UBRRnL, UBRRnH, UDRn) and its
+/// rings (sizes per port: the GPS port never transmits, so its TX ring is tiny).
+pub struct Usart<const RX: usize, const TX: usize> {
     base: usize,
-    rx: &'static Ring<128>,
-    tx: &'static Ring<256>,
+    rx: &'static Ring<RX>,
+    tx: &'static Ring<TX>,
 }
 
 const RXC: u8 = 1 << 7;
@@ -20,22 +21,22 @@ const TXEN: u8 = 1 << 3;
 static RX0: Ring<128> = Ring::new();
 static TX0: Ring<256> = Ring::new();
 static RX1: Ring<128> = Ring::new();
-static TX1: Ring<256> = Ring::new();
+static TX1: Ring<2> = Ring::new();
 
 /// USART0: the telemetry/command link (FTDI header / radio).
-pub static USART0: Usart = Usart {
+pub static USART0: Usart<128, 256> = Usart {
     base: 0xC0,
     rx: &RX0,
     tx: &TX0,
 };
 /// USART1: the GPS.
-pub static USART1: Usart = Usart {
+pub static USART1: Usart<128, 2> = Usart {
     base: 0xC8,
     rx: &RX1,
     tx: &TX1,
 };
 
-impl Usart {
+impl<const RX: usize, const TX: usize> Usart<RX, TX> {
     pub fn init(&self, baud: u32) {
         let ubrr = ((F_CPU_HZ + 4 * baud) / (8 * baud) - 1) as u16; // round(F / 8 / baud) - 1
         wr(self.base, U2X);
@@ -48,11 +49,6 @@ impl Usart {
     /// Next received byte, if any.
     pub fn read(&self) -> Option<u8> {
         self.rx.pop()
-    }
-
-    /// RX bytes lost to a full ring.
-    pub fn overruns(&self) -> u16 {
-        self.rx.dropped()
     }
 
     /// Queues bytes, waiting while the TX ring is full (the UDRE ISR drains it).
