@@ -2,7 +2,9 @@
 //! links → decode → store → live / API → console.
 
 pub mod api;
+pub mod auth;
 pub mod cli;
+pub mod config;
 pub mod decode;
 pub mod demo;
 pub mod links;

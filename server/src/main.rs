@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, Parser};
+use homeward_server::config::{self, FileConfig};
+use homeward_server::links::serial::SerialSpec;
 use homeward_server::{cli, serve};
 
 #[derive(Debug, Parser)]
@@ -27,16 +29,25 @@ struct ServeArgs {
     /// Tracker serial device, PATH[:BAUD] (default baud 4800). Without one, a demo flight
     /// is generated and read through a pseudo-terminal.
     #[arg(long, env = "HOMEWARD_TRACKER")]
-    tracker: Option<homeward_server::links::serial::SerialSpec>,
-    /// Folder for the SQLite flight store.
-    #[arg(long, env = "HOMEWARD_DATA_DIR", default_value = "data")]
-    data_dir: PathBuf,
-    /// Address to serve on. Binding beyond loopback exposes the console to the network.
-    #[arg(long, env = "HOMEWARD_BIND", default_value = "127.0.0.1:8080")]
-    bind: SocketAddr,
+    tracker: Option<SerialSpec>,
+    /// Autopilot (MAVLink 2) serial device, PATH[:BAUD].
+    #[arg(long, env = "HOMEWARD_AUTOPILOT")]
+    autopilot: Option<SerialSpec>,
+    /// Folder for the SQLite flight store and the access token [default: data].
+    #[arg(long, env = "HOMEWARD_DATA_DIR")]
+    data_dir: Option<PathBuf>,
+    /// Address to serve on [default: 127.0.0.1:8080]. Beyond loopback exposes the console.
+    #[arg(long, env = "HOMEWARD_BIND")]
+    bind: Option<SocketAddr>,
     /// Folder of the built console (index.html, pkg/, vendor/).
-    #[arg(long, env = "HOMEWARD_STATIC_DIR", default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../static"))]
-    static_dir: PathBuf,
+    #[arg(long, env = "HOMEWARD_STATIC_DIR")]
+    static_dir: Option<PathBuf>,
+    /// Leaflet tile URL template, e.g. https://tile.example.org/{z}/{x}/{y}.png.
+    #[arg(long, env = "HOMEWARD_TILE_URL")]
+    tile_url: Option<String>,
+    /// TOML file with any of the settings above (flags and environment win).
+    #[arg(long, env = "HOMEWARD_CONFIG")]
+    config: Option<PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -50,11 +61,20 @@ fn main() -> anyhow::Result<()> {
         )
         .init();
     let a = cli.serve;
+    let file = match &a.config {
+        Some(path) => FileConfig::load(path)?,
+        None => FileConfig::default(),
+    };
+    let cfg = config::resolve(
+        file,
+        a.tracker,
+        a.autopilot,
+        a.data_dir,
+        a.bind,
+        a.static_dir,
+        a.tile_url,
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../static")),
+    )?;
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
-    runtime.block_on(serve::serve(serve::ServeConfig {
-        tracker: a.tracker,
-        data_dir: a.data_dir,
-        bind: a.bind,
-        static_dir: a.static_dir,
-    }))
+    runtime.block_on(serve::serve(cfg))
 }

@@ -1,28 +1,42 @@
-//! Starting the ground station: store, links, live hub, HTTP server.
-
-use std::net::SocketAddr;
-use std::path::PathBuf;
+//! Starting the ground station: store, token, links, live hub, HTTP server.
 
 use anyhow::Context;
+use homeward_wire::ConsoleConfig;
 use tracing::info;
 
 use crate::api::{self, AppState};
+use crate::auth::Token;
+use crate::config::ServeConfig;
+use crate::demo;
+use crate::links::autopilot::{MavlinkCodec, Uplink};
+use crate::links::health::Health;
+use crate::links::runner::{self, LinkContext};
 use crate::links::serial::{SerialSpec, DEFAULT_BAUD};
+use crate::links::tracker::NmeaCodec;
+use crate::links::{autopilot, tracker, CurrentFlight};
 use crate::live::Hub;
 use crate::store::Store;
-use crate::{demo, links};
-
-pub struct ServeConfig {
-    pub tracker: Option<SerialSpec>,
-    pub data_dir: PathBuf,
-    pub bind: SocketAddr,
-    pub static_dir: PathBuf,
-}
 
 pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
     let store = Store::open(&cfg.data_dir).await?;
+    let (token, created) = Token::load_or_create(&cfg.data_dir)?;
+    if created {
+        // Printed once, at first start; afterwards it is in the data folder.
+        println!(
+            "homeward: new access token {} (stored in {})",
+            token.value(),
+            cfg.data_dir.join(crate::auth::TOKEN_FILE).display()
+        );
+    }
     let hub = Hub::new();
-    let tracker = match cfg.tracker {
+    let ctx = LinkContext {
+        store: store.clone(),
+        hub: hub.clone(),
+        health: Health::default(),
+        flight: CurrentFlight::default(),
+    };
+
+    let tracker_spec = match cfg.tracker.clone() {
         Some(spec) => spec,
         None => {
             let path = demo::start()?;
@@ -33,16 +47,54 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
             }
         }
     };
-    tokio::spawn(links::tracker::run(tracker, store.clone(), hub.clone()));
+    tokio::spawn(runner::run(
+        tracker::LINK,
+        tracker_spec,
+        NmeaCodec::new(),
+        ctx.clone(),
+        None,
+    ));
+
+    let uplink = match cfg.autopilot.clone() {
+        Some(spec) => {
+            let (uplink, rx) = Uplink::new();
+            let codec = MavlinkCodec::new(uplink.frames.clone());
+            tokio::spawn(runner::run(
+                autopilot::LINK,
+                spec,
+                codec,
+                ctx.clone(),
+                Some(rx),
+            ));
+            Some(uplink)
+        }
+        None => None,
+    };
 
     if !cfg.static_dir.join("index.html").exists() {
         tracing::warn!(dir = %cfg.static_dir.display(), "console not built here (no index.html): run scripts/run.sh");
     }
-    let app = api::router(AppState { store, hub }, &cfg.static_dir);
+    let state = AppState {
+        store,
+        hub,
+        health: ctx.health.clone(),
+        flight: ctx.flight.clone(),
+        token,
+        uplink,
+        console: ConsoleConfig {
+            tile_url: cfg.tile_url.clone(),
+            offline_tiles: false,
+            tile_attribution: cfg.tile_attribution.clone(),
+        },
+    };
+    let app = api::router(state, &cfg.static_dir);
     let listener = tokio::net::TcpListener::bind(cfg.bind)
         .await
         .with_context(|| format!("cannot listen on {}", cfg.bind))?;
     let addr = listener.local_addr()?;
+    if !addr.ip().is_loopback() {
+        tracing::warn!(%addr, "listening beyond loopback: the console is reachable from the network");
+    }
     // Scripts and tests wait for this exact line.
     println!("homeward: console at http://{addr}/");
     info!(%addr, data = %cfg.data_dir.display(), "serving");

@@ -42,12 +42,12 @@ async fn nmea_from_the_tracker_is_stored_served_and_streamed_live() {
             .await
             .expect("live fix in time");
         let text = msg.unwrap().unwrap().into_text().unwrap();
-        match serde_json::from_str::<LiveMessage>(&text).unwrap() {
-            LiveMessage::Fix { source, fix, .. } => {
-                assert_eq!(source, "tracker");
-                live.push(fix);
-            }
-            _ => {}
+        // Link-health messages come too; the fixes are what this test follows.
+        if let LiveMessage::Fix { source, fix, .. } =
+            serde_json::from_str::<LiveMessage>(&text).unwrap()
+        {
+            assert_eq!(source, "tracker");
+            live.push(fix);
         }
     }
     for (fix, (lat, lon, alt)) in live.iter().zip(&sent) {

@@ -3,14 +3,20 @@
 mod error;
 mod flights;
 mod live;
+mod system;
 
 use std::path::Path;
 
 use axum::Router;
+use homeward_wire::ConsoleConfig;
 use tower_http::services::{ServeDir, ServeFile};
 
 pub use error::ApiError;
 
+use crate::auth::{self, Token};
+use crate::links::autopilot::Uplink;
+use crate::links::health::Health;
+use crate::links::CurrentFlight;
 use crate::live::Hub;
 use crate::store::Store;
 
@@ -19,17 +25,26 @@ use crate::store::Store;
 pub struct AppState {
     pub store: Store,
     pub hub: Hub,
+    pub health: Health,
+    pub flight: CurrentFlight,
+    pub token: Token,
+    /// The autopilot uplink, when an autopilot link is configured.
+    pub uplink: Option<Uplink>,
+    pub console: ConsoleConfig,
 }
 
 pub fn router(state: AppState, static_dir: &Path) -> Router {
     let console = ServeDir::new(static_dir).fallback(ServeFile::new(static_dir.join("index.html")));
+    let api = flights::router()
+        .merge(live::router())
+        .merge(system::router())
+        .fallback(error::not_found)
+        .layer(axum::middleware::from_fn_with_state(
+            state.token.clone(),
+            auth::require_token,
+        ));
     Router::new()
-        .nest(
-            "/api",
-            flights::router()
-                .merge(live::router())
-                .fallback(error::not_found),
-        )
+        .nest("/api", api)
         .with_state(state)
         .fallback_service(console)
 }

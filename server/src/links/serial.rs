@@ -5,13 +5,10 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use thiserror::Error;
-use tokio::io::{AsyncRead, AsyncReadExt};
 use tokio_serial::SerialPortBuilderExt;
 
 /// NMEA 0183's standard rate.
 pub const DEFAULT_BAUD: u32 = 4800;
-/// Longest line kept whole; anything longer is garbage (NMEA allows 82 characters).
-pub const MAX_LINE_BYTES: usize = 512;
 
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SerialSpec {
@@ -72,59 +69,6 @@ pub fn open(spec: &SerialSpec) -> std::io::Result<tokio_serial::SerialStream> {
         .map_err(std::io::Error::other)
 }
 
-/// Splits a byte stream into lines ending in `\n`, keeping every byte: a line longer than
-/// [`MAX_LINE_BYTES`] is cut into pieces rather than dropped, so the raw log stays complete.
-pub struct LineReader<R> {
-    inner: R,
-    buf: Vec<u8>,
-}
-
-impl<R: AsyncRead + Unpin> LineReader<R> {
-    pub fn new(inner: R) -> Self {
-        Self {
-            inner,
-            buf: Vec::with_capacity(4096),
-        }
-    }
-
-    /// Waits for data, then returns every complete line now available (at least one),
-    /// or `Ok(None)` at end of stream (with any partial line returned first).
-    pub async fn next_lines(&mut self) -> std::io::Result<Option<Vec<Vec<u8>>>> {
-        let mut chunk = [0u8; 4096];
-        loop {
-            let lines = self.take_lines();
-            if !lines.is_empty() {
-                return Ok(Some(lines));
-            }
-            let n = self.inner.read(&mut chunk).await?;
-            if n == 0 {
-                if self.buf.is_empty() {
-                    return Ok(None);
-                }
-                return Ok(Some(vec![std::mem::take(&mut self.buf)]));
-            }
-            self.buf.extend_from_slice(&chunk[..n]);
-        }
-    }
-
-    fn take_lines(&mut self) -> Vec<Vec<u8>> {
-        let mut lines = Vec::new();
-        let mut start = 0;
-        while let Some(pos) = self.buf[start..].iter().position(|&b| b == b'\n') {
-            let end = start + pos + 1;
-            lines.push(self.buf[start..end].to_vec());
-            start = end;
-        }
-        // An over-long run without a newline is emitted as a piece of its own.
-        while self.buf.len() - start > MAX_LINE_BYTES {
-            lines.push(self.buf[start..start + MAX_LINE_BYTES].to_vec());
-            start += MAX_LINE_BYTES;
-        }
-        self.buf.drain(..start);
-        lines
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,20 +91,5 @@ mod tests {
             Err(SerialSpecError::BadBaud("fast".into()))
         );
         assert_eq!("".parse::<SerialSpec>(), Err(SerialSpecError::Empty));
-    }
-
-    #[tokio::test]
-    async fn lines_are_split_and_no_byte_is_lost() {
-        let mut input: Vec<u8> = b"$A*00\r\n$B*00\r\npartial".to_vec();
-        input.extend(std::iter::repeat_n(b'x', 1200));
-        let mut r = LineReader::new(&input[..]);
-        let mut all = Vec::new();
-        while let Some(lines) = r.next_lines().await.unwrap() {
-            assert!(lines.iter().all(|l| l.len() <= MAX_LINE_BYTES));
-            all.extend(lines);
-        }
-        assert_eq!(all[0], b"$A*00\r\n");
-        assert_eq!(all[1], b"$B*00\r\n");
-        assert_eq!(all.concat(), input);
     }
 }

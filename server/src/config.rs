@@ -1,0 +1,131 @@
+//! Server configuration: command-line flags and environment variables (via clap) over an
+//! optional TOML file over built-in defaults.
+
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::Deserialize;
+
+use crate::links::serial::SerialSpec;
+
+/// What a TOML config file may hold; every key is optional.
+///
+/// ```toml
+/// tracker = "/dev/ttyUSB0:4800"
+/// autopilot = "/dev/ttyUSB1:57600"
+/// bind = "127.0.0.1:8080"
+/// data_dir = "data"
+/// tile_url = "https://tile.example.org/{z}/{x}/{y}.png"
+/// tile_attribution = "© example"
+/// ```
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileConfig {
+    pub tracker: Option<String>,
+    pub autopilot: Option<String>,
+    pub bind: Option<SocketAddr>,
+    pub data_dir: Option<PathBuf>,
+    pub static_dir: Option<PathBuf>,
+    pub tile_url: Option<String>,
+    pub tile_attribution: Option<String>,
+}
+
+impl FileConfig {
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read config file {}", path.display()))?;
+        toml::from_str(&text)
+            .with_context(|| format!("config file {} is not valid", path.display()))
+    }
+}
+
+/// The resolved configuration the server runs with.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    /// None: generate the demo flight.
+    pub tracker: Option<SerialSpec>,
+    pub autopilot: Option<SerialSpec>,
+    pub data_dir: PathBuf,
+    pub bind: SocketAddr,
+    pub static_dir: PathBuf,
+    pub tile_url: Option<String>,
+    pub tile_attribution: Option<String>,
+}
+
+pub const DEFAULT_BIND: &str = "127.0.0.1:8080";
+
+/// Flag/env values (None when not given) over the file over defaults.
+#[allow(clippy::too_many_arguments)]
+pub fn resolve(
+    file: FileConfig,
+    tracker: Option<SerialSpec>,
+    autopilot: Option<SerialSpec>,
+    data_dir: Option<PathBuf>,
+    bind: Option<SocketAddr>,
+    static_dir: Option<PathBuf>,
+    tile_url: Option<String>,
+    default_static_dir: PathBuf,
+) -> anyhow::Result<ServeConfig> {
+    let parse = |s: Option<String>, key: &str| -> anyhow::Result<Option<SerialSpec>> {
+        s.map(|s| {
+            s.parse()
+                .with_context(|| format!("config key {key} = {s:?}"))
+        })
+        .transpose()
+    };
+    Ok(ServeConfig {
+        tracker: tracker.or(parse(file.tracker, "tracker")?),
+        autopilot: autopilot.or(parse(file.autopilot, "autopilot")?),
+        data_dir: data_dir
+            .or(file.data_dir)
+            .unwrap_or_else(|| PathBuf::from("data")),
+        bind: match bind.or(file.bind) {
+            Some(b) => b,
+            None => DEFAULT_BIND.parse()?,
+        },
+        static_dir: static_dir.or(file.static_dir).unwrap_or(default_static_dir),
+        tile_url: tile_url.or(file.tile_url),
+        tile_attribution: file.tile_attribution,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_override_the_file_which_overrides_defaults() {
+        let file: FileConfig =
+            toml::from_str("tracker = \"/dev/ttyS1:9600\"\nbind = \"0.0.0.0:9000\"").unwrap();
+        let cfg = resolve(
+            file,
+            None,
+            None,
+            None,
+            Some("127.0.0.1:1".parse().unwrap()),
+            None,
+            None,
+            "s".into(),
+        )
+        .unwrap();
+        assert_eq!(cfg.tracker.unwrap().baud, 9600);
+        assert_eq!(cfg.bind.port(), 1);
+        assert_eq!(cfg.data_dir, PathBuf::from("data"));
+    }
+
+    #[test]
+    fn an_unknown_key_is_refused_by_name() {
+        let err = toml::from_str::<FileConfig>("trackr = \"x\"")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("trackr"), "{err}");
+    }
+
+    #[test]
+    fn a_bad_device_in_the_file_names_the_key() {
+        let file: FileConfig = toml::from_str("autopilot = \"/dev/x:abc\"").unwrap();
+        let err = resolve(file, None, None, None, None, None, None, "s".into()).unwrap_err();
+        assert!(format!("{err:#}").contains("autopilot"), "{err:#}");
+    }
+}

@@ -1,0 +1,215 @@
+//! MAVLink 2 from the autopilot → observations. The dialect is the firmware's own
+//! (`homeward_firmware::mavlink`): defined once, decoded here exactly as it is encoded there.
+
+use homeward_firmware::mavlink::frame::Drop;
+use homeward_firmware::mavlink::msg::*;
+use homeward_firmware::mavlink::{FrameParser, Message, RxFrame};
+use homeward_firmware::phase::Phase;
+use homeward_wire::Fix;
+
+use crate::store::{Observation, StatusSample};
+
+/// CRC_EXTRA of every message of the dialect, in both directions.
+pub fn crc_extra(msgid: u32) -> Option<u8> {
+    macro_rules! table {
+        ($($m:ty),*) => {
+            match msgid {
+                $(<$m>::ID => Some(<$m>::CRC_EXTRA),)*
+                _ => None,
+            }
+        };
+    }
+    table!(
+        Heartbeat,
+        SysStatus,
+        GpsRawInt,
+        GlobalPositionInt,
+        ServoOutputRaw,
+        ParamRequestRead,
+        ParamRequestList,
+        ParamValue,
+        ParamSet,
+        MissionRequest,
+        MissionRequestInt,
+        MissionCount,
+        MissionRequestList,
+        MissionClearAll,
+        MissionCurrent,
+        MissionItemReached,
+        MissionAck,
+        MissionItemInt,
+        CommandLong,
+        CommandAck,
+        StatusText
+    )
+}
+
+/// Counters of one MAVLink stream.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MavlinkStats {
+    pub frames: u64,
+    pub bad_crc: u64,
+    pub unknown: u64,
+}
+
+/// Stateful decoder of one MAVLink byte stream.
+#[derive(Debug, Default)]
+pub struct MavlinkDecoder {
+    parser: FrameParser,
+    stats: MavlinkStats,
+    phase: Option<Phase>,
+    servo_us: Option<u16>,
+    mission_current: Option<u16>,
+}
+
+impl MavlinkDecoder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn stats(&self) -> MavlinkStats {
+        self.stats
+    }
+
+    /// Feeds bytes; decoded observations go to `out`, every good frame to `frames`.
+    pub fn push(
+        &mut self,
+        bytes: &[u8],
+        received_at_ms: i64,
+        out: &mut Vec<Observation>,
+        frames: &mut Vec<RxFrame>,
+    ) {
+        for &b in bytes {
+            match self.parser.push(b, crc_extra) {
+                Some(Ok(frame)) => {
+                    self.stats.frames += 1;
+                    self.observe(&frame, received_at_ms, out);
+                    frames.push(frame);
+                }
+                Some(Err(Drop::BadCrc)) => self.stats.bad_crc += 1,
+                Some(Err(Drop::Unknown)) => self.stats.unknown += 1,
+                None => {}
+            }
+        }
+    }
+
+    fn observe(&mut self, frame: &RxFrame, received_at_ms: i64, out: &mut Vec<Observation>) {
+        if let Some(hb) = frame.decode::<Heartbeat>() {
+            let phase = u8::try_from(hb.custom_mode).ok().and_then(Phase::from_u8);
+            if let Some(p) = phase {
+                if let Some(prev) = self.phase.filter(|prev| *prev != p) {
+                    out.push(Observation::Event {
+                        kind: "phase".into(),
+                        message: format!("{} → {}", prev.name(), p.name()),
+                    });
+                }
+                self.phase = Some(p);
+            }
+            out.push(Observation::Status(StatusSample {
+                time_ms: received_at_ms,
+                phase: phase.map_or_else(
+                    || format!("UNKNOWN({})", hb.custom_mode),
+                    |p| p.name().into(),
+                ),
+                servo_us: self.servo_us,
+                mission_current: self.mission_current,
+            }));
+        } else if let Some(p) = frame.decode::<GlobalPositionInt>() {
+            let (vn, ve) = (f64::from(p.vx_cmps) / 100.0, f64::from(p.vy_cmps) / 100.0);
+            out.push(Observation::Fix(Fix {
+                time_ms: received_at_ms,
+                lat_deg: f64::from(p.lat_e7) * 1e-7,
+                lon_deg: f64::from(p.lon_e7) * 1e-7,
+                alt_m: Some(f64::from(p.alt_mm) / 1000.0),
+                course_deg: (p.hdg_cdeg != u16::MAX).then(|| f64::from(p.hdg_cdeg) / 100.0),
+                speed_mps: Some(vn.hypot(ve)),
+            }));
+        } else if let Some(s) = frame.decode::<ServoOutputRaw>() {
+            self.servo_us = Some(s.servo_us[0]);
+        } else if let Some(m) = frame.decode::<MissionCurrent>() {
+            self.mission_current = Some(m.seq);
+        } else if let Some(t) = frame.decode::<StatusText>() {
+            let end = t.text.iter().position(|&c| c == 0).unwrap_or(t.text.len());
+            out.push(Observation::Event {
+                kind: "vehicle".into(),
+                message: String::from_utf8_lossy(&t.text[..end]).into_owned(),
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use homeward_firmware::mavlink::{FrameWriter, MAX_FRAME};
+
+    fn frame<M: Message>(w: &mut FrameWriter, m: &M) -> Vec<u8> {
+        let mut buf = [0u8; MAX_FRAME];
+        let n = w.write(m, &mut buf);
+        buf[..n].to_vec()
+    }
+
+    #[test]
+    fn heartbeats_give_status_and_a_phase_change_event() {
+        let mut w = FrameWriter::new(1, 1);
+        let mut bytes = frame(
+            &mut w,
+            &Heartbeat {
+                custom_mode: Phase::Ascent as u32,
+                mav_type: 28,
+                ..Default::default()
+            },
+        );
+        bytes.extend(frame(
+            &mut w,
+            &Heartbeat {
+                custom_mode: Phase::Release as u32,
+                mav_type: 28,
+                ..Default::default()
+            },
+        ));
+        let mut d = MavlinkDecoder::new();
+        let (mut obs, mut frames) = (Vec::new(), Vec::new());
+        d.push(&bytes, 5, &mut obs, &mut frames);
+        assert_eq!(frames.len(), 2);
+        assert!(matches!(&obs[0], Observation::Status(s) if s.phase == "ASCENT"));
+        assert!(
+            matches!(&obs[1], Observation::Event { kind, message } if kind == "phase" && message == "ASCENT → RELEASE")
+        );
+        assert!(matches!(&obs[2], Observation::Status(s) if s.phase == "RELEASE"));
+    }
+
+    #[test]
+    fn a_corrupted_frame_is_dropped_and_counted() {
+        let mut w = FrameWriter::new(1, 1);
+        let mut bytes = frame(
+            &mut w,
+            &GlobalPositionInt {
+                lat_e7: 396_000_000,
+                lon_e7: -1_040_000_000,
+                alt_mm: 1_600_000,
+                ..Default::default()
+            },
+        );
+        bytes[12] ^= 0x40;
+        let mut good = frame(
+            &mut w,
+            &GlobalPositionInt {
+                lat_e7: 396_000_000,
+                lon_e7: -1_040_000_000,
+                alt_mm: 1_600_000,
+                ..Default::default()
+            },
+        );
+        bytes.append(&mut good);
+        let mut d = MavlinkDecoder::new();
+        let (mut obs, mut frames) = (Vec::new(), Vec::new());
+        d.push(&bytes, 0, &mut obs, &mut frames);
+        assert_eq!(d.stats().bad_crc, 1);
+        assert_eq!(obs.len(), 1);
+        let Observation::Fix(f) = &obs[0] else {
+            panic!("{obs:?}")
+        };
+        assert!((f.lat_deg - 39.6).abs() < 1e-9 && (f.alt_m.unwrap() - 1600.0).abs() < 1e-9);
+    }
+}

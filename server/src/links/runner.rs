@@ -1,0 +1,195 @@
+//! The loop that owns one serial device: open, read, store, publish; reopen with backoff.
+
+use std::time::Duration;
+
+use homeward_wire::LiveMessage;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::sync::mpsc;
+use tracing::{info, warn};
+
+use super::codec::Codec;
+use super::health::Health;
+use super::serial::{self, SerialSpec};
+use super::CurrentFlight;
+use crate::live::Hub;
+use crate::store::{now_ms, Ingested, Store, Stored};
+
+const BACKOFF_MIN: Duration = Duration::from_millis(200);
+const BACKOFF_MAX: Duration = Duration::from_secs(5);
+
+/// What every link shares.
+#[derive(Clone)]
+pub struct LinkContext {
+    pub store: Store,
+    pub hub: Hub,
+    pub health: Health,
+    pub flight: CurrentFlight,
+}
+
+/// Runs one link forever. Bytes from `outgoing` are written to the device (the autopilot
+/// uplink); they are dropped with a warning while the device is away.
+pub async fn run<C: Codec>(
+    link: &'static str,
+    spec: SerialSpec,
+    mut codec: C,
+    ctx: LinkContext,
+    mut outgoing: Option<mpsc::Receiver<Vec<u8>>>,
+) {
+    let mut backoff = BACKOFF_MIN;
+    let mut lost_at_ms: Option<i64> = None;
+    ctx.health
+        .update(&ctx.hub, link, |h| h.device = spec.to_string());
+    loop {
+        match serial::open(&spec) {
+            Ok(port) => {
+                backoff = BACKOFF_MIN;
+                info!(link, device = %spec, "link open");
+                ctx.health.update(&ctx.hub, link, |h| {
+                    h.connected = true;
+                    if lost_at_ms.is_some() {
+                        h.reconnects += 1;
+                    }
+                });
+                if let Some(lost) = lost_at_ms.take() {
+                    record_gap(&ctx, link, lost).await;
+                }
+                let err = pump(link, port, &mut codec, &ctx, outgoing.as_mut()).await;
+                warn!(link, device = %spec, error = %err, "link lost");
+                let now = now_ms();
+                let mut rest = Vec::new();
+                codec.flush(now, &mut rest);
+                store_and_publish(link, &ctx, rest).await;
+                lost_at_ms = Some(now);
+                ctx.health.update(&ctx.hub, link, |h| h.connected = false);
+            }
+            Err(e) => {
+                if lost_at_ms.is_none() {
+                    lost_at_ms = Some(now_ms());
+                }
+                warn!(link, device = %spec, error = %e, "cannot open device");
+            }
+        }
+        // Outgoing bytes cannot reach a device that is away: drop them rather than queue stale commands.
+        if let Some(rx) = outgoing.as_mut() {
+            while rx.try_recv().is_ok() {}
+        }
+        tokio::time::sleep(backoff).await;
+        backoff = (backoff * 2).min(BACKOFF_MAX);
+    }
+}
+
+/// Reads and writes until the device fails; returns why.
+async fn pump<C: Codec>(
+    link: &'static str,
+    port: tokio_serial::SerialStream,
+    codec: &mut C,
+    ctx: &LinkContext,
+    mut outgoing: Option<&mut mpsc::Receiver<Vec<u8>>>,
+) -> std::io::Error {
+    let (mut rd, mut wr) = tokio::io::split(port);
+    let mut buf = vec![0u8; 16 * 1024];
+    loop {
+        let out = async {
+            match outgoing.as_mut() {
+                Some(rx) => rx.recv().await,
+                None => std::future::pending().await,
+            }
+        };
+        tokio::select! {
+            n = rd.read(&mut buf) => {
+                let n = match n {
+                    Ok(0) => return std::io::Error::new(std::io::ErrorKind::UnexpectedEof, "device closed"),
+                    Ok(n) => n,
+                    Err(e) => return e,
+                };
+                let now = now_ms();
+                let mut batch = Vec::new();
+                codec.feed(&buf[..n], now, &mut batch);
+                let c = codec.counters();
+                ctx.health.update(&ctx.hub, link, |h| {
+                    h.last_rx_ms = Some(now);
+                    h.records = c.records;
+                    h.bad_checksum = c.bad_checksum;
+                    h.malformed = c.malformed;
+                });
+                store_and_publish(link, ctx, batch).await;
+            }
+            bytes = out => {
+                if let Some(bytes) = bytes {
+                    if let Err(e) = wr.write_all(&bytes).await {
+                        return e;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Stores a batch (raw first) and publishes what it held. A store failure is logged and the
+/// batch retried once; the link keeps running.
+async fn store_and_publish(link: &'static str, ctx: &LinkContext, batch: Vec<Ingested>) {
+    if batch.is_empty() {
+        return;
+    }
+    let now = batch[0].received_at_ms;
+    let flight_id = match ctx.flight.get_or_start(&ctx.store, now).await {
+        Ok(id) => id,
+        Err(e) => {
+            tracing::error!(link, error = %e, "cannot choose a flight; records not stored");
+            return;
+        }
+    };
+    let stored = match ctx.store.ingest(flight_id, link, batch.clone()).await {
+        Ok(s) => s,
+        Err(e) => {
+            warn!(link, error = %e, "store failed, retrying once");
+            match ctx.store.ingest(flight_id, link, batch).await {
+                Ok(s) => s,
+                Err(e) => {
+                    tracing::error!(link, error = %e, "records lost: the flight store refused them");
+                    return;
+                }
+            }
+        }
+    };
+    publish(&ctx.hub, flight_id, link, stored);
+}
+
+/// Sends what was stored to every console.
+pub fn publish(hub: &Hub, flight_id: i64, link: &str, stored: Stored) {
+    for fix in stored.fixes {
+        hub.publish(&LiveMessage::Fix {
+            flight_id,
+            source: link.into(),
+            fix,
+        });
+    }
+    for s in stored.statuses {
+        let status = homeward_wire::AutopilotStatus {
+            time_ms: s.time_ms,
+            phase: s.phase,
+            servo_us: s.servo_us,
+            mission_current: s.mission_current,
+            error_counts: Vec::new(),
+        };
+        hub.publish(&LiveMessage::Status { flight_id, status });
+    }
+    for event in stored.events {
+        hub.publish(&LiveMessage::Event { event });
+    }
+}
+
+async fn record_gap(ctx: &LinkContext, link: &str, lost_at_ms: i64) {
+    let Some(flight_id) = ctx.flight.get().await else {
+        return;
+    };
+    let now = now_ms();
+    let msg = format!(
+        "{link} link back after {:.1} s without data",
+        (now - lost_at_ms) as f64 / 1000.0
+    );
+    match ctx.store.add_event(flight_id, now, "link_gap", &msg).await {
+        Ok(event) => ctx.hub.publish(&LiveMessage::Event { event }),
+        Err(e) => warn!(error = %e, "cannot record link gap"),
+    }
+}
