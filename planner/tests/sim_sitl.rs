@@ -1,7 +1,7 @@
 //! Software in the loop: the firmware's guidance flying the kinematic and 6-DOF models.
 
 use homeward_firmware::params::Params;
-use homeward_planner::sim::autopilot::FirmwareAutopilot;
+use homeward_planner::sim::autopilot::{FinalApproach, FirmwareAutopilot};
 use homeward_planner::sim::kinematic::{Kinematic, KinematicParams};
 use homeward_planner::sim::montecarlo::six_dof_at;
 use homeward_planner::sim::random::run_rng;
@@ -85,4 +85,44 @@ fn guided_6dof_descent_in_wind_ends_over_the_target() {
     );
     assert!(td.landed);
     assert!(miss < bound);
+}
+
+#[test]
+fn seeking_down_to_the_ground_lands_closer_in_wind_than_the_thesis_final_spiral() {
+    let s = calm_scenario();
+    let kin = KinematicParams::identify(&s.airframe).unwrap();
+    let wind = ConstantWind(Wind {
+        east_mps: 3.0,
+        north_mps: 1.0,
+    });
+    let miss = |mode: FinalApproach| {
+        let mut m = Kinematic::new(kin, s.frame, Vec3::new(1500.0, -1500.0, 1500.0), 0.0);
+        let mut ap = FirmwareAutopilot::to_target(s.frame, 0.0, 0.0, 0.0, Params::defaults());
+        ap.final_approach = mode;
+        let td = fly(
+            &mut m,
+            &mut ap,
+            &wind,
+            &SitlConfig::default(),
+            &mut run_rng(4, 0),
+            |_, _| {},
+        );
+        td.north_m.hypot(td.east_m)
+    };
+    let (spiral, seek) = (miss(FinalApproach::Spiral), miss(FinalApproach::Seek));
+    println!("final spiral misses by {spiral:.0} m, seeking by {seek:.0} m");
+    assert!(seek < spiral);
+}
+
+#[test]
+fn servo_pulse_maps_onto_deflection_about_trim() {
+    let l = homeward_planner::sim::sitl::ServoLinkage::default();
+    assert_eq!(l.deflection(1500), 0.0);
+    assert_eq!(l.deflection(2000), l.da_at_full_throw);
+    assert_eq!(l.deflection(1250), -0.5 * l.da_at_full_throw);
+    assert_eq!(
+        l.deflection(2200),
+        l.da_at_full_throw,
+        "clamped past full travel"
+    );
 }

@@ -14,9 +14,20 @@ pub trait Autopilot {
     fn on_fix(&mut self, fix: &GpsFix) -> u16;
 }
 
+/// What the autopilot does below FINAL_AGL_M above the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinalApproach {
+    /// The thesis's spiral mode (App. B.1/C): maximum turn down to the ground. The wind
+    /// carries the spiral: the miss grows by about wind × FINAL_AGL_M / sink rate.
+    Spiral,
+    /// Keep seeking the target (circling it in the capture-less orbit the steering law flies).
+    Seek,
+}
+
 /// The firmware's guidance with the flight-phase choice the thesis describes: seek
-/// the active waypoint; spiral (maximum turn) inside the target's capture circle and
-/// below FINAL_AGL_M above the target (thesis App. B.1/C).
+/// the active waypoint; spiral (maximum turn) inside the target's capture circle, and
+/// below FINAL_AGL_M above the target as `final_approach` says. (The firmware crate
+/// has no phase logic of its own yet; when it does, this adapter should call it.)
 #[derive(Debug, Clone)]
 pub struct FirmwareAutopilot {
     pub guidance: Guidance,
@@ -24,12 +35,43 @@ pub struct FirmwareAutopilot {
     pub route: Vec<Waypoint>,
     pub frame: LocalFrame,
     pub target_alt_m: f64,
+    pub final_approach: FinalApproach,
     in_capture: bool,
     /// Outputs of the last step, for logs.
     pub last_steer_deg: f32,
 }
 
 impl FirmwareAutopilot {
+    /// Fly a route of `(north_m, east_m, alt_m)` waypoints in `frame`; the last is the
+    /// target, on the ground at `target_alt_m`.
+    pub fn with_route(
+        frame: LocalFrame,
+        route: &[(f64, f64, f64)],
+        target_alt_m: f64,
+        params: Params,
+    ) -> Self {
+        let route = route
+            .iter()
+            .map(|&(n, e, alt)| {
+                let (lat, lon) = frame.to_geodetic(n, e);
+                Waypoint {
+                    pos: GeoPoint::from_deg(lat, lon),
+                    alt_m: alt as f32,
+                }
+            })
+            .collect();
+        Self {
+            guidance: Guidance::new(),
+            params,
+            route,
+            frame,
+            target_alt_m,
+            final_approach: FinalApproach::Spiral,
+            in_capture: false,
+            last_steer_deg: 0.0,
+        }
+    }
+
     /// Fly to one target (north/east m in `frame`, altitude MSL of the ground there).
     pub fn to_target(
         frame: LocalFrame,
@@ -48,6 +90,7 @@ impl FirmwareAutopilot {
             }],
             frame,
             target_alt_m,
+            final_approach: FinalApproach::Spiral,
             in_capture: false,
             last_steer_deg: 0.0,
         }
@@ -58,7 +101,8 @@ impl Autopilot for FirmwareAutopilot {
     fn on_fix(&mut self, fix: &GpsFix) -> u16 {
         let (lat, lon) = self.frame.to_geodetic(fix.north_m, fix.east_m);
         let final_alt = self.target_alt_m + f64::from(self.params.get(Param::FinalAglM));
-        let command = if self.in_capture || fix.alt_m < final_alt {
+        let spiral_low = self.final_approach == FinalApproach::Spiral && fix.alt_m < final_alt;
+        let command = if self.in_capture || spiral_low {
             SteerCommand::Spiral
         } else {
             SteerCommand::Seek

@@ -4,24 +4,34 @@
 /// Mean earth radius, m (IUGG).
 pub const MEAN_EARTH_RADIUS_M: f64 = 6_371_008.8;
 
-/// Local tangent-plane origin; x north, y east, altitude up from `alt_m`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Local tangent-plane origin; x north, y east.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocalFrame {
     pub lat_deg: f64,
     pub lon_deg: f64,
+    /// Degrees of longitude per metre east at the origin (cached: every model step uses it).
+    lon_deg_per_m: f64,
+}
+
+impl Default for LocalFrame {
+    fn default() -> Self {
+        Self::new(0.0, 0.0)
+    }
 }
 
 impl LocalFrame {
     pub fn new(lat_deg: f64, lon_deg: f64) -> Self {
-        Self { lat_deg, lon_deg }
+        Self {
+            lat_deg,
+            lon_deg,
+            lon_deg_per_m: (1.0 / (MEAN_EARTH_RADIUS_M * lat_deg.to_radians().cos())).to_degrees(),
+        }
     }
 
     /// (lat, lon) in degrees of a point `north_m`, `east_m` from the origin.
     pub fn to_geodetic(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let lat = self.lat_deg + (north_m / MEAN_EARTH_RADIUS_M).to_degrees();
-        let lon = self.lon_deg
-            + (east_m / (MEAN_EARTH_RADIUS_M * self.lat_deg.to_radians().cos())).to_degrees();
-        (lat, lon)
+        (lat, self.lon_deg + east_m * self.lon_deg_per_m)
     }
 
     /// (north, east) in metres of a geodetic point.

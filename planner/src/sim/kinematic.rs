@@ -95,6 +95,43 @@ pub struct Kinematic {
     pub turn_rate_rps: f64,
     pub da: f64,
     vel: Vec3,
+    density: DensityBand,
+    /// 1 − e^(−dt/τ): the turn-rate filter gain per step.
+    turn_gain: f64,
+}
+
+/// √(ρ0/ρ) interpolated across a 20 m altitude band, refreshed when the vehicle leaves
+/// it: the US76 evaluation costs more than the rest of a kinematic step, and across
+/// 20 m the interpolation error is below 1e-6.
+#[derive(Debug, Clone, Copy)]
+struct DensityBand {
+    lo_m: f64,
+    hi_m: f64,
+    f_lo: f64,
+    f_hi: f64,
+}
+
+const BAND_M: f64 = 20.0;
+
+impl DensityBand {
+    fn around(alt_m: f64) -> Self {
+        let hi_m = alt_m + 1.0;
+        let lo_m = hi_m - BAND_M;
+        let f = |z: f64| (RHO0 / density_clamped_kg_m3(z)).sqrt();
+        Self {
+            lo_m,
+            hi_m,
+            f_lo: f(lo_m),
+            f_hi: f(hi_m),
+        }
+    }
+
+    fn factor(&mut self, alt_m: f64) -> f64 {
+        if !(self.lo_m..=self.hi_m).contains(&alt_m) {
+            *self = DensityBand::around(alt_m);
+        }
+        self.f_lo + (self.f_hi - self.f_lo) * (alt_m - self.lo_m) / BAND_M
+    }
 }
 
 impl Kinematic {
@@ -109,13 +146,15 @@ impl Kinematic {
             turn_rate_rps: 0.0,
             da: 0.0,
             vel: Vec3::ZERO,
+            density: DensityBand::around(pos.z),
+            turn_gain: 1.0 - (-params.step_s / params.turn_time_s).exp(),
         }
     }
 
     /// True airspeed at the current altitude.
-    pub fn airspeed_mps(&self) -> f64 {
+    pub fn airspeed_mps(&mut self) -> f64 {
         let eas = (self.params.airspeed_sl_mps + self.airspeed_offset_mps).max(0.0);
-        eas * (RHO0 / density_clamped_kg_m3(self.pos.z)).sqrt()
+        eas * self.density.factor(self.pos.z)
     }
 }
 
@@ -137,9 +176,9 @@ impl FlightModel for Kinematic {
     }
 
     fn step<W: WindField + ?Sized>(&mut self, wind: &W) {
+        let v = self.airspeed_mps();
         let p = &self.params;
         let dt = p.step_s;
-        let v = self.airspeed_mps();
         let (sg, cg) = p.glide_angle_rad.sin_cos();
         let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
         let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
@@ -149,8 +188,7 @@ impl FlightModel for Kinematic {
         // First-order turn response, discretised exactly over the step.
         // Eq. 2.11: the steady turn rate grows with the true airspeed.
         let target = p.turn_rate_per_da_sl * self.da * v / p.airspeed_sl_mps;
-        let k = 1.0 - (-dt / p.turn_time_s).exp();
-        self.turn_rate_rps += (target - self.turn_rate_rps) * k;
+        self.turn_rate_rps += (target - self.turn_rate_rps) * self.turn_gain;
         self.heading_rad += self.turn_rate_rps * dt;
         self.t_s += dt;
     }

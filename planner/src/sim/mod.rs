@@ -22,3 +22,4 @@ pub mod montecarlo;
 pub mod random;
 pub mod scenario;
 pub mod sitl;
+pub mod time_history;

@@ -52,8 +52,8 @@ pub struct Ensemble {
 /// Fly `runs` descents of `scenario` from `seed`.
 pub fn run_ensemble(scenario: &Scenario, runs: usize, seed: u64) -> Result<Ensemble, TrimError> {
     let kin = KinematicParams::identify(&scenario.airframe)?;
-    let planned = scenario.planned_deployment(&kin);
-    let one = |i: usize| fly_one(scenario, &kin, planned, seed, i as u64);
+    let plan = Plan::new(scenario, &kin);
+    let one = |i: usize| fly_one(scenario, &kin, &plan, seed, i as u64);
     #[cfg(feature = "parallel")]
     let results: Vec<RunResult> = {
         use rayon::prelude::*;
@@ -65,14 +65,35 @@ pub fn run_ensemble(scenario: &Scenario, runs: usize, seed: u64) -> Result<Ensem
     Ok(Ensemble { results, summary })
 }
 
+/// What every run of an ensemble is planned to do: deploy point and route.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub deploy_north_m: f64,
+    pub deploy_east_m: f64,
+    /// `(north_m, east_m, alt_m)` waypoints, the target last.
+    pub route: Vec<(f64, f64, f64)>,
+}
+
+impl Plan {
+    pub fn new(scenario: &Scenario, kin: &KinematicParams) -> Self {
+        let (n, e) = scenario.planned_deployment(kin);
+        Plan {
+            deploy_north_m: n,
+            deploy_east_m: e,
+            route: scenario.planned_route(kin),
+        }
+    }
+}
+
 /// One run: draw the errors, then fly the closed loop.
 pub fn fly_one(
     scenario: &Scenario,
     kin: &KinematicParams,
-    planned: (f64, f64),
+    plan: &Plan,
     seed: u64,
     run: u64,
 ) -> RunResult {
+    let planned = (plan.deploy_north_m, plan.deploy_east_m);
     let u = &scenario.uncertainty;
     let mut rng = run_rng(seed, run);
     let speed_bias = uniform(&mut rng, -u.wind_speed_mps, u.wind_speed_mps);
@@ -83,13 +104,13 @@ pub fn fly_one(
     let deploy = Vec3::new(planned.0 + dn, planned.1 + de, scenario.deploy_alt_m);
     // Deploy heading toward the target.
     let heading = (-deploy.y).atan2(-deploy.x);
-    let mut autopilot = FirmwareAutopilot::to_target(
+    let mut autopilot = FirmwareAutopilot::with_route(
         scenario.frame,
-        0.0,
-        0.0,
+        &plan.route,
         scenario.ground_alt_m,
         scenario.params.clone(),
     );
+    autopilot.final_approach = scenario.final_approach;
     let touchdown = match scenario.model {
         ModelKind::Kinematic => {
             let mut m = Kinematic::new(*kin, scenario.frame, deploy, heading);

@@ -3,6 +3,7 @@
 //! thesis's robustness errors (Ch. 3.3.2–3.3.4).
 
 use super::airframe::Airframe;
+use super::autopilot::FinalApproach;
 use super::geo::LocalFrame;
 use super::kinematic::KinematicParams;
 use super::layered_wind::{LayeredWind, MPH};
@@ -77,13 +78,14 @@ pub struct Scenario {
     pub model: ModelKind,
     /// The firmware's parameter table as flown.
     pub params: Params,
+    pub final_approach: FinalApproach,
 }
 
 impl Scenario {
     /// The documented default: thesis parafoil, deployment at 3,000 m MSL over ground
     /// at sea level, target at 40° N 88° W (the origin only matters to winds that vary
     /// with position), thesis wind profile and uncertainty, default GPS and servo,
-    /// firmware default parameters, kinematic model.
+    /// firmware default parameters, the thesis's final spiral, kinematic model.
     pub fn thesis_default() -> Self {
         Self {
             airframe: Airframe::thesis_parafoil(),
@@ -95,18 +97,54 @@ impl Scenario {
             sitl: SitlConfig::default(),
             model: ModelKind::Kinematic,
             params: Params::defaults(),
+            final_approach: FinalApproach::Spiral,
         }
     }
 
     /// The planned deployment point (north, east of the target): upwind by the drift a
-    /// straight glide accumulates in the forecast wind, so the target sits at the centre
-    /// of what the parafoil can reach, the most robust choice (thesis Step 6).
+    /// parafoil that holds its place in the air accumulates in the forecast wind, so the
+    /// target sits at the centre of what it can reach, the most robust choice (thesis
+    /// Step 6).
     pub fn planned_deployment(&self, kin: &KinematicParams) -> (f64, f64) {
+        let (n, e) = self.drift_between(kin, self.deploy_alt_m, self.ground_alt_m);
+        (-n, -e)
+    }
+
+    /// The route flown: one waypoint per wind layer boundary below the deployment, where
+    /// the air mass the parafoil was deployed into will be when it sinks through that
+    /// boundary, ending at the target. Riding with the air keeps the target in the middle
+    /// of the reachable set all the way down, instead of arriving over it high up and
+    /// being blown off by the strong layers aloft. `(north_m, east_m, alt_m)`.
+    pub fn planned_route(&self, kin: &KinematicParams) -> Vec<(f64, f64, f64)> {
+        let (mut n, mut e) = self.planned_deployment(kin);
+        let mut route = Vec::new();
+        let mut z = self.deploy_alt_m;
+        let base = self.wind.base_alt_m;
+        let dz = self.wind.thickness_m;
+        loop {
+            // The next layer boundary strictly below z, but not below the ground.
+            let below = base + (((z - base) / dz) * (1.0 - 1e-12) - 1e-9).floor() * dz;
+            let next = below.max(self.ground_alt_m);
+            if next <= self.ground_alt_m || next >= z {
+                break;
+            }
+            let (dn, de) = self.drift_between(kin, z, next);
+            n += dn;
+            e += de;
+            route.push((n, e, next));
+            z = next;
+        }
+        route.push((0.0, 0.0, self.ground_alt_m));
+        route
+    }
+
+    /// Wind drift (north, east) while sinking at the trim rate from `top_m` to `bottom_m`.
+    fn drift_between(&self, kin: &KinematicParams, top_m: f64, bottom_m: f64) -> (f64, f64) {
         let dz: f64 = 10.0;
         let (mut n, mut e) = (0.0, 0.0);
-        let mut z = self.deploy_alt_m;
-        while z > self.ground_alt_m {
-            let h = dz.min(z - self.ground_alt_m);
+        let mut z = top_m;
+        while z > bottom_m {
+            let h = dz.min(z - bottom_m);
             let zm = z - 0.5 * h;
             let tas = kin.airspeed_sl_mps * (1.225 / density_clamped_kg_m3(zm)).sqrt();
             let dt = h / (tas * kin.glide_angle_rad.sin());
@@ -117,6 +155,6 @@ impl Scenario {
             e += w.east_mps * dt;
             z -= h;
         }
-        (-n, -e)
+        (n, e)
     }
 }

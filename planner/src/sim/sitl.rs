@@ -106,6 +106,7 @@ where
     let mut da = 0.0;
     let mut fixes = 0;
     let mut prev = model.position();
+    let (mut servo_dt, mut servo_gain) = (f64::NAN, 0.0);
     loop {
         let t = model.time_s();
         if t >= next_fix_s {
@@ -122,8 +123,11 @@ where
         let t0 = model.time_s();
         model.step(wind);
         let dt = model.time_s() - t0;
-        let target_da = cfg.servo.deflection(pulse_us);
-        da += (target_da - da) * (1.0 - (-dt / cfg.servo.time_constant_s).exp());
+        if dt != servo_dt {
+            servo_dt = dt;
+            servo_gain = 1.0 - (-dt / cfg.servo.time_constant_s).exp();
+        }
+        da += (cfg.servo.deflection(pulse_us) - da) * servo_gain;
         model.set_deflection(da);
         let pos = model.position();
         observe(

@@ -1,0 +1,127 @@
+//! Monte Carlo landing dispersion: reproducible from a seed whatever the threads do,
+//! and its statistics mean what they say.
+
+use homeward_planner::sim::gps::GpsModel;
+use homeward_planner::sim::kinematic::KinematicParams;
+use homeward_planner::sim::montecarlo::{fly_one, run_ensemble, summarize, Plan, RunResult};
+use homeward_planner::sim::scenario::{ModelKind, Scenario, Uncertainty};
+
+fn result_with_miss(run: u64, miss_m: f64) -> RunResult {
+    RunResult {
+        run,
+        wind_speed_bias_mps: 0.0,
+        wind_turn_deg: 0.0,
+        airspeed_error_mps: 0.0,
+        deploy_north_m: 0.0,
+        deploy_east_m: 0.0,
+        land_north_m: miss_m,
+        land_east_m: 0.0,
+        miss_m,
+        flight_time_s: 1.0,
+        landed: true,
+    }
+}
+
+#[test]
+fn cep50_and_cep95_are_the_nearest_rank_percentiles_of_the_miss_distance() {
+    // Misses 1..=20 m: the median by nearest rank is the 10th, the 95th percentile the 19th.
+    let results: Vec<RunResult> = (1..=20)
+        .map(|k| result_with_miss(k, k as f64))
+        .rev()
+        .collect();
+    let s = summarize(&results, 3);
+    assert_eq!((s.runs, s.seed), (20, 3));
+    assert_eq!((s.cep50_m, s.cep95_m, s.max_miss_m), (10.0, 19.0, 20.0));
+    assert_eq!(s.mean_miss_m, 10.5);
+}
+
+#[test]
+fn same_seed_gives_the_same_ensemble_and_another_seed_does_not() {
+    let s = Scenario::thesis_default();
+    let a = run_ensemble(&s, 40, 11).unwrap();
+    let b = run_ensemble(&s, 40, 11).unwrap();
+    let c = run_ensemble(&s, 40, 12).unwrap();
+    assert_eq!(a.results, b.results);
+    assert_ne!(a.results, c.results);
+}
+
+#[test]
+fn parallel_ensemble_equals_the_runs_flown_one_by_one() {
+    let s = Scenario::thesis_default();
+    let kin = KinematicParams::identify(&s.airframe).unwrap();
+    let plan = Plan::new(&s, &kin);
+    let ensemble = run_ensemble(&s, 16, 5).unwrap();
+    let serial: Vec<RunResult> = (0..16).map(|i| fly_one(&s, &kin, &plan, 5, i)).collect();
+    assert_eq!(ensemble.results, serial);
+}
+
+#[test]
+fn without_errors_or_gps_noise_every_run_lands_on_the_same_spot() {
+    let mut s = Scenario::thesis_default();
+    s.uncertainty = Uncertainty::none();
+    s.sitl.gps = GpsModel::perfect(1.0);
+    let e = run_ensemble(&s, 8, 1).unwrap();
+    let first = e.results[0];
+    assert!(first.landed);
+    for r in &e.results {
+        assert_eq!(
+            (r.land_north_m, r.land_east_m),
+            (first.land_north_m, first.land_east_m)
+        );
+    }
+}
+
+#[test]
+fn the_thesis_errors_spread_the_landings_wider_than_gps_noise_alone() {
+    let mut quiet = Scenario::thesis_default();
+    quiet.uncertainty = Uncertainty::none();
+    let noisy = Scenario::thesis_default();
+    let q = run_ensemble(&quiet, 100, 2).unwrap().summary;
+    let n = run_ensemble(&noisy, 100, 2).unwrap().summary;
+    println!("GPS noise only: {q:?}\nthesis errors: {n:?}");
+    assert!(n.cep50_m > q.cep50_m && n.cep95_m > q.cep95_m);
+}
+
+#[test]
+fn deployment_errors_are_drawn_inside_their_disc() {
+    let s = Scenario::thesis_default();
+    let kin = KinematicParams::identify(&s.airframe).unwrap();
+    let planned = s.planned_deployment(&kin);
+    let e = run_ensemble(&s, 200, 9).unwrap();
+    let u = s.uncertainty;
+    for r in &e.results {
+        let off = (r.deploy_north_m - planned.0).hypot(r.deploy_east_m - planned.1);
+        assert!(off <= u.deploy_radius_m);
+        assert!(r.wind_speed_bias_mps.abs() <= u.wind_speed_mps);
+        assert!(r.wind_turn_deg.abs() <= u.wind_dir_deg);
+        assert!((u.airspeed_min_mps..=u.airspeed_max_mps).contains(&r.airspeed_error_mps));
+    }
+}
+
+#[test]
+fn geojson_holds_the_target_and_one_point_per_run_as_lon_lat() {
+    let s = Scenario::thesis_default();
+    let e = run_ensemble(&s, 5, 1).unwrap();
+    let g = e.geojson(&s);
+    let features = g["features"].as_array().unwrap();
+    assert_eq!(features.len(), 6);
+    assert_eq!(features[0]["properties"]["role"], "target");
+    assert_eq!(features[0]["geometry"]["coordinates"][0], s.frame.lon_deg);
+    assert_eq!(features[0]["geometry"]["coordinates"][1], s.frame.lat_deg);
+    let summary = e.summary_json(&s);
+    for key in ["runs", "cep50_m", "cep95_m", "max_miss_m"] {
+        assert!(summary.get(key).is_some(), "{key}");
+    }
+}
+
+#[test]
+fn six_dof_ensembles_fly_the_same_loop() {
+    let mut s = Scenario::thesis_default();
+    s.model = ModelKind::SixDof;
+    s.deploy_alt_m = 1000.0;
+    let e = run_ensemble(&s, 4, 3).unwrap();
+    assert!(e
+        .results
+        .iter()
+        .all(|r| r.landed && r.flight_time_s > 100.0));
+}
