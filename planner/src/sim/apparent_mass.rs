@@ -2,6 +2,11 @@
 //! Estimates after Lissaman & Brown (1993) for a canopy of span b, chord c, thickness
 //! t and arc height a; diagonal, about the body axes, applied at the CG (the offset of
 //! the canopy from the CG is neglected). Off by default, as in the thesis (Ch. 6).
+//!
+//! With it on, the Munk moment −v × (M_a v) pitches the thesis parafoil up into a
+//! stall within seconds of a straight glide: the same trouble the thesis reports
+//! ("removing the apparent mass part … resulted in the expected results"). Applying
+//! the added mass at the canopy, 1.18 m above the CG, is what a faithful model needs.
 
 use super::airframe::CanopyShape;
 use super::vec3::Vec3;
