@@ -13,7 +13,7 @@
  * Events go to stdout, one per line, times in simulated microseconds:
  *     pwm T_US WIDTH_US        steering servo (OC1A = PB5) pulse width, when it changes
  *     pin NAME T_US LEVEL      cut-down relay PA0, deploy relay PA1
- *     step T_US CYCLES         one guidance step, timed by the firmware's PB7 marker
+ *     step T_US CYCLES         one guidance step, timed by the firmware's PC0 marker
  *     end T_US STATE           the run's end
  *
  * Build: gcc -O2 -o simavr-harness harness.c $(pkg-config --cflags --libs simavr)
@@ -133,7 +133,8 @@ static long pwm_pulses, steps;
 static void pwm_cb(avr_irq_t *irq, uint32_t value, void *param) {
     if (value) { pwm_rise = avr->cycle; return; }
     if (!pwm_rise) return;
-    int us = (int)((avr->cycle - pwm_rise) * 1000000ULL / avr->frequency);
+    /* rounded: an edge may land a cycle early or late against the 0.5 us timer tick */
+    int us = (int)(((avr->cycle - pwm_rise) * 1000000ULL + avr->frequency / 2) / avr->frequency);
     pwm_pulses++;
     if (us != pwm_last) { printf("pwm %.1f %d\n", now_us(), us); pwm_last = us; }
 }
@@ -246,7 +247,7 @@ int main(int argc, char **argv) {
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUT_XON), xon_cb, &gps_feed);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUT_XOFF), xoff_cb, &gps_feed);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN5), pwm_cb, NULL);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN7), marker_cb, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN0), marker_cb, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('A'), IOPORT_IRQ_PIN0), relay_cb, "cutdown");
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('A'), IOPORT_IRQ_PIN1), relay_cb, "deploy");
 

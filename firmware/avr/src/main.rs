@@ -48,7 +48,7 @@ pub extern "C" fn main() -> ! {
         while let Some(b) = hal::uart::USART1.read() {
             if let Some(ev) = ap.gps_byte(b, now) {
                 let accepted = matches!(ev, GpsEvent::Accepted(_));
-                // PB7 brackets exactly one guidance step for the emulator's cycle count.
+                // PC0 brackets exactly one guidance step for the emulator's cycle count.
                 hal::pins::set_marker(accepted);
                 ap.on_gps_event(ev);
                 hal::pins::set_marker(false);

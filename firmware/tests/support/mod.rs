@@ -114,3 +114,105 @@ pub fn events<'a>(stdout: &'a str, kind: &str) -> Vec<Vec<&'a str>> {
         })
         .collect()
 }
+
+pub mod nmea;
+
+use homeward_firmware::guidance::Waypoint;
+use homeward_firmware::params::{Param, Params};
+use homeward_firmware::storage::{self, MissionWriter, RamEeprom};
+
+/// An EEPROM image as the firmware writes it (built with the firmware's own storage code,
+/// whose format the host tests pin), for `--eeprom-in`.
+pub fn eeprom_image(params: &Params, home: Option<Waypoint>, mission: &[Waypoint]) -> RamEeprom {
+    let mut e = RamEeprom::default();
+    storage::save_params(&mut e, params);
+    if let Some(h) = home {
+        storage::save_home(&mut e, &h);
+    }
+    if !mission.is_empty() {
+        let active = storage::load_mission(&mut e);
+        let w = MissionWriter::begin(&mut e, &active, mission.len()).expect("mission fits");
+        for (i, wp) in mission.iter().enumerate() {
+            w.write_item(&mut e, i, wp);
+        }
+        w.commit(&mut e);
+    }
+    e
+}
+
+/// Parameters that squeeze a whole flight into a minute of simulated time.
+pub fn quick_flight_params() -> Params {
+    let mut p = Params::defaults();
+    for (param, v) in [
+        (Param::LaunchClimbM, 50.0),
+        (Param::CutAltM, 600.0),
+        (Param::BurstS, 2.0),
+        (Param::DeployAltM, 500.0),
+        (Param::DeploySettleS, 1.0),
+        (Param::FinalAglM, 0.0),
+    ] {
+        p.set(param, v).expect("within limits");
+    }
+    p
+}
+
+/// Pulse widths seen on the servo pin: (time s, width µs) at each change.
+pub fn pwm_changes(stdout: &str) -> Vec<(f64, i64)> {
+    events(stdout, "pwm")
+        .iter()
+        .map(|f| {
+            (
+                f[0].parse::<f64>().unwrap_or(f64::NAN) / 1e6,
+                f[1].parse().unwrap_or(-1),
+            )
+        })
+        .collect()
+}
+
+/// The pulse width in force at simulated time `t_s`.
+pub fn pwm_at(stdout: &str, t_s: f64) -> i64 {
+    pwm_changes(stdout)
+        .iter()
+        .take_while(|(t, _)| *t <= t_s)
+        .last()
+        .map(|&(_, us)| us)
+        .unwrap_or(-1)
+}
+
+/// Edges of a relay pin ("cutdown" / "deploy"): (time s, level).
+pub fn pin_edges(stdout: &str, name: &str) -> Vec<(f64, u8)> {
+    events(stdout, "pin")
+        .iter()
+        .filter(|f| f[0] == name)
+        .map(|f| {
+            (
+                f[1].parse::<f64>().unwrap_or(f64::NAN) / 1e6,
+                f[2].parse().unwrap_or(9),
+            )
+        })
+        .collect()
+}
+
+/// Status texts pymavlink decoded, with their times.
+pub fn status_texts(msgs: &[Decoded]) -> Vec<(f64, String)> {
+    msgs.iter()
+        .filter(|m| m.kind == "STATUSTEXT")
+        .map(|m| {
+            (
+                m.t_us / 1e6,
+                m.fields["text"]
+                    .as_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string(),
+            )
+        })
+        .collect()
+}
+
+/// Writes `contents` to `dir/name` and returns the path as a string for harness arguments.
+pub fn write_file(dir: &std::path::Path, name: &str, contents: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, contents).expect("write scratch file");
+    p.to_string_lossy().into_owned()
+}

@@ -1,22 +1,23 @@
 //! Digital outputs: cut-down relay PA0 (Mega pin 22), deploy relay PA1 (pin 23), and the
-//! step-timing marker PB7 (pin 13, the board LED) that the emulator harness times in cycles.
+//! step-timing marker PC0 (pin 37) that the emulator harness times in cycles. The marker is
+//! kept off port B: simavr reports a PORTB write as an edge on PB5 even while Timer1 drives it.
 
 use super::{rd, wr};
 
 const DDRA: usize = 0x21;
 const PORTA: usize = 0x22;
-const DDRB: usize = 0x24;
-const PORTB: usize = 0x25;
+const DDRC: usize = 0x27;
+const PORTC: usize = 0x28;
 
 const CUTDOWN_BIT: u8 = 1 << 0;
 const DEPLOY_BIT: u8 = 1 << 1;
-const MARKER_BIT: u8 = 1 << 7;
+const MARKER_BIT: u8 = 1 << 0;
 
 pub fn init() {
     wr(PORTA, rd(PORTA) & !(CUTDOWN_BIT | DEPLOY_BIT));
     wr(DDRA, rd(DDRA) | CUTDOWN_BIT | DEPLOY_BIT);
-    wr(PORTB, rd(PORTB) & !MARKER_BIT);
-    wr(DDRB, rd(DDRB) | MARKER_BIT);
+    wr(PORTC, rd(PORTC) & !MARKER_BIT);
+    wr(DDRC, rd(DDRC) | MARKER_BIT);
 }
 
 fn set(port: usize, bit: u8, on: bool) {
@@ -35,5 +36,5 @@ pub fn set_deploy(on: bool) {
 /// High for exactly the duration of one guidance step.
 #[inline(always)]
 pub fn set_marker(on: bool) {
-    set(PORTB, MARKER_BIT, on);
+    set(PORTC, MARKER_BIT, on);
 }

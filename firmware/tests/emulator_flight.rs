@@ -1,0 +1,260 @@
+//! The AVR build flying generated NMEA descents in simavr: relays, steering direction, and the
+//! home fallback when the EEPROM mission is corrupt. Pins are sampled by the harness; the link
+//! is decoded by pymavlink.
+
+mod support;
+
+use homeward_firmware::geo::GeoPoint;
+use homeward_firmware::guidance::Waypoint;
+use support::nmea::{gps_file, offset, Track};
+use support::*;
+
+const LAT0: f64 = 36.132332;
+const LON0: f64 = -97.081171;
+
+struct Run {
+    stdout: String,
+    msgs: Vec<Decoded>,
+}
+
+fn fly(chip: &str, name: &str, track: &Track, eeprom: Option<&[u8]>, seconds: f64) -> Run {
+    let dir = scratch(&format!("{name}-{chip}"));
+    let gps = write_file(&dir, "gps.txt", gps_file(&track.samples).as_bytes());
+    let log = dir.join("link.log");
+    let mut args = vec![
+        "--gps".to_string(),
+        gps,
+        "--link-log".into(),
+        log.to_string_lossy().into_owned(),
+    ];
+    if let Some(img) = eeprom {
+        args.push("--eeprom-in".into());
+        args.push(write_file(&dir, "eeprom.bin", img));
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let stdout = run_harness(chip, seconds, &args);
+    let (msgs, errors) = decode_link_log(&log);
+    assert_eq!(
+        errors, 0,
+        "{chip}: pymavlink could not decode some link bytes"
+    );
+    Run { stdout, msgs }
+}
+
+/// Time (s) of the first sample at or above `alt_m`.
+fn first_at_or_above(track: &Track, alt_m: f64) -> f64 {
+    track
+        .samples
+        .iter()
+        .find(|s| s.alt_m >= alt_m)
+        .map(|s| s.t_s)
+        .expect("track reaches it")
+}
+
+#[test]
+fn altitude_triggered_cut_down_drives_the_relay_pin_with_default_parameters() {
+    // Launch site at 30 300 m (first fix = home), climb at 40 m/s through CUT_ALT_M = 30 480 m;
+    // the relay holds for RELAY_S = 8 s.
+    let track = Track::start(LAT0, LON0, 30_300.0)
+        .fly(3, 0.0, 0.0, 0.0)
+        .to_alt(30_560.0, 40.0, 90.0, 10.0)
+        .fly(8, -60.0, 90.0, 10.0);
+    let t_cut = first_at_or_above(&track, 30_480.0);
+    for chip in CHIPS {
+        let run = fly(chip, "cutdown", &track, None, track.now().t_s + 1.0);
+        let edges = pin_edges(&run.stdout, "cutdown");
+        let rises: Vec<f64> = edges.iter().filter(|e| e.1 == 1).map(|e| e.0).collect();
+        assert_eq!(rises.len(), 1, "{chip}: cut-down relay edges {edges:?}");
+        let t_on = rises[0];
+        assert!(
+            (t_cut..t_cut + 1.0).contains(&t_on),
+            "{chip}: relay on at {t_on:.2} s, the fix at {t_cut} s crossed the cut-down altitude"
+        );
+        // RELAY_S = 8 s energised, then off.
+        let t_off = edges
+            .iter()
+            .find(|e| e.1 == 0 && e.0 > t_on)
+            .map(|e| e.0)
+            .expect("relay released");
+        assert!(
+            (t_off - t_on - 8.0).abs() < 0.1,
+            "{chip}: relay on for {:.2} s",
+            t_off - t_on
+        );
+        assert!(
+            pin_edges(&run.stdout, "deploy").iter().all(|e| e.1 == 0),
+            "{chip}: deploy relay fired"
+        );
+        let texts = status_texts(&run.msgs);
+        let release = texts.iter().find(|(_, t)| t.starts_with("PHASE RELEASE"));
+        assert_eq!(
+            release.map(|(_, t)| t.as_str()),
+            Some("PHASE RELEASE: cut-down altitude"),
+            "{chip}: {texts:?}"
+        );
+        assert!(
+            texts.iter().any(|(_, t)| t == "PHASE ASCENT: climbing"),
+            "{chip}: {texts:?}"
+        );
+    }
+}
+
+/// A quick flight that reaches CONTROL at about 14 s and then glides north at 8 m/s.
+fn quick_descent(secs_in_control: u32) -> Track {
+    Track::start(LAT0, LON0, 100.0)
+        .fly(2, 0.0, 0.0, 0.0)
+        .to_alt(700.0, 100.0, 0.0, 0.0)
+        .to_alt(480.0, -30.0, 0.0, 2.0)
+        .fly(3 + secs_in_control, -5.0, 0.0, 8.0)
+}
+
+/// Home `bearing_deg` off the nose, 3 km from where the control phase starts.
+fn home_at_bearing(track: &Track, bearing_deg: f64) -> Waypoint {
+    let start = track
+        .samples
+        .iter()
+        .find(|s| s.alt_m < 480.0)
+        .expect("under canopy");
+    let b = bearing_deg.to_radians();
+    let (lat, lon) = offset(
+        start.lat_deg,
+        start.lon_deg,
+        3000.0 * b.cos(),
+        3000.0 * b.sin(),
+    );
+    Waypoint {
+        pos: GeoPoint::from_deg(lat, lon),
+        alt_m: 0.0,
+    }
+}
+
+/// Initial great-circle bearing in f64, written out independently of the firmware's f32 code.
+fn bearing_deg(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
+    let (p1, p2, dl) = (
+        lat1.to_radians(),
+        lat2.to_radians(),
+        (lon2 - lon1).to_radians(),
+    );
+    let y = dl.sin() * p2.cos();
+    let x = p1.cos() * p2.sin() - p1.sin() * p2.cos() * dl.cos();
+    y.atan2(x).to_degrees().rem_euclid(360.0)
+}
+
+#[test]
+fn steering_pulse_turns_toward_a_target_right_or_left_of_the_course() {
+    // Heading north with home about 30° right (then left) of the nose: Kp 0.35 · 30° = 10.5° of
+    // the 25° full scale → about 210 µs either side of the 1500 µs trim. The exact expectation
+    // comes from the last fix's position.
+    let track = quick_descent(8);
+    let last = *track.samples.last().expect("samples");
+    let t_check = last.t_s + 0.9;
+    for bearing in [30.0, -30.0] {
+        let home = home_at_bearing(&track, bearing);
+        let err = (bearing_deg(
+            last.lat_deg,
+            last.lon_deg,
+            home.pos.lat_deg(),
+            home.pos.lon_deg(),
+        ) + 180.0)
+            .rem_euclid(360.0)
+            - 180.0;
+        let want_us = (1500.0 + 500.0 * (0.35 * err).clamp(-25.0, 25.0) / 25.0).round() as i64;
+        assert!(
+            (want_us - 1500).abs() > 150,
+            "the scenario must ask for a clear turn"
+        );
+        let image = eeprom_image(&quick_flight_params(), Some(home), &[]);
+        for chip in CHIPS {
+            let run = fly(chip, "steer", &track, Some(&image.0), track.now().t_s + 0.5);
+            let texts = status_texts(&run.msgs);
+            assert!(
+                texts.iter().any(|(_, t)| t == "PHASE CONTROL: canopy open"),
+                "{chip}: {texts:?}"
+            );
+            let us = pwm_at(&run.stdout, t_check);
+            assert!(
+                (us - want_us).abs() <= 2,
+                "{chip}: home {err:.2}° off the nose gave {us} µs, want {want_us}"
+            );
+            // Before the canopy opened the servo sat at trim.
+            assert_eq!(pwm_at(&run.stdout, 3.0), 1500, "{chip}");
+        }
+    }
+}
+
+#[test]
+fn a_corrupted_mission_in_eeprom_falls_back_to_flying_home() {
+    // Home 60° right of the nose, the mission's waypoints 60° left: the turn tells which is flown.
+    let track = quick_descent(6);
+    let home = home_at_bearing(&track, 60.0);
+    let wp = home_at_bearing(&track, -60.0);
+    let mission = [Waypoint { alt_m: 200.0, ..wp }, wp];
+    let good = eeprom_image(&quick_flight_params(), Some(home), &mission);
+    let mut corrupt = good.clone();
+    corrupt.0[0x100 + 8 + 5] ^= 0x20; // one bit of the first waypoint's latitude (slot A)
+    let t_check = track.now().t_s - 1.0;
+    for chip in CHIPS {
+        let run = fly(
+            chip,
+            "mission-good",
+            &track,
+            Some(&good.0),
+            track.now().t_s + 0.5,
+        );
+        assert!(
+            pwm_at(&run.stdout, t_check) < 1400,
+            "{chip}: a valid mission turns left"
+        );
+        let current = run
+            .msgs
+            .iter()
+            .rev()
+            .find(|m| m.kind == "MISSION_CURRENT")
+            .expect("MISSION_CURRENT");
+        assert_eq!(current.fields["total"], 2, "{chip}");
+
+        let run = fly(
+            chip,
+            "mission-corrupt",
+            &track,
+            Some(&corrupt.0),
+            track.now().t_s + 0.5,
+        );
+        assert!(
+            pwm_at(&run.stdout, t_check) > 1600,
+            "{chip}: the fallback turns right, toward home"
+        );
+        let texts = status_texts(&run.msgs);
+        assert!(
+            texts
+                .iter()
+                .any(|(_, t)| t == "NO VALID MISSION: flying to home"),
+            "{chip}: {texts:?}"
+        );
+        let current = run
+            .msgs
+            .iter()
+            .rev()
+            .find(|m| m.kind == "MISSION_CURRENT")
+            .expect("MISSION_CURRENT");
+        assert_eq!(current.fields["total"], 0, "{chip}");
+    }
+}
+
+#[test]
+fn a_blank_eeprom_says_it_has_neither_mission_nor_home_then_takes_the_first_fix() {
+    let track = Track::start(LAT0, LON0, 300.0).fly(2, 0.0, 0.0, 0.0);
+    let run = fly("atmega1280", "blank", &track, None, 2.5);
+    let texts: Vec<String> = status_texts(&run.msgs)
+        .into_iter()
+        .map(|(_, t)| t)
+        .collect();
+    let no_home = texts
+        .iter()
+        .position(|t| t == "NO MISSION, NO HOME: home = first fix");
+    let home_set = texts.iter().position(|t| t == "HOME SET");
+    assert!(
+        matches!((no_home, home_set), (Some(a), Some(b)) if a < b),
+        "{texts:?}"
+    );
+}
