@@ -57,7 +57,7 @@ fn altitude_triggered_cut_down_drives_the_relay_pin_with_default_parameters() {
     // the relay holds for RELAY_S = 8 s.
     let track = Track::start(LAT0, LON0, 30_300.0)
         .fly(3, 0.0, 0.0, 0.0)
-        .to_alt(30_560.0, 40.0, 90.0, 10.0)
+        .until_alt(30_560.0, 40.0, 90.0, 10.0)
         .fly(8, -60.0, 90.0, 10.0);
     let t_cut = first_at_or_above(&track, 30_480.0);
     for chip in CHIPS {
@@ -103,8 +103,8 @@ fn altitude_triggered_cut_down_drives_the_relay_pin_with_default_parameters() {
 fn quick_descent(secs_in_control: u32) -> Track {
     Track::start(LAT0, LON0, 100.0)
         .fly(2, 0.0, 0.0, 0.0)
-        .to_alt(700.0, 100.0, 0.0, 0.0)
-        .to_alt(480.0, -30.0, 0.0, 2.0)
+        .until_alt(700.0, 100.0, 0.0, 0.0)
+        .until_alt(480.0, -30.0, 0.0, 2.0)
         .fly(3 + secs_in_control, -5.0, 0.0, 8.0)
 }
 

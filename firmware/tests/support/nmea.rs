@@ -67,7 +67,7 @@ impl Track {
     }
 
     /// Climbs (or sinks) at `rate_mps` until the altitude passes `alt_m`.
-    pub fn to_alt(self, alt_m: f64, rate_mps: f64, course_deg: f64, speed_mps: f64) -> Self {
+    pub fn until_alt(self, alt_m: f64, rate_mps: f64, course_deg: f64, speed_mps: f64) -> Self {
         let secs = ((alt_m - self.now.alt_m) / rate_mps).ceil().max(0.0) as u32 + 1;
         self.fly(secs, rate_mps, course_deg, speed_mps)
     }
