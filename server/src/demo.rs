@@ -110,7 +110,7 @@ fn nmea_angle(deg: f64, deg_digits: usize, pos: char, neg: char) -> (String, cha
 pub struct Pty {
     pub master: OwnedFd,
     /// Held open so the master never sees a hang-up while the reader reconnects.
-    _slave: OwnedFd,
+    pub slave: OwnedFd,
     pub slave_path: PathBuf,
 }
 
@@ -123,7 +123,7 @@ pub fn open_pty() -> anyhow::Result<Pty> {
     let slave_path = nix::unistd::ttyname(&pair.slave).context("pseudo-terminal has no name")?;
     Ok(Pty {
         master: pair.master,
-        _slave: pair.slave,
+        slave: pair.slave,
         slave_path,
     })
 }
@@ -136,7 +136,7 @@ pub fn start() -> anyhow::Result<PathBuf> {
         .name("demo-flight".into())
         .spawn(move || {
             let mut out = std::fs::File::from(pty.master);
-            let _slave = pty._slave;
+            let _slave = pty.slave;
             for p in flight() {
                 for s in sentences(&p, chrono::Utc::now()) {
                     if out.write_all(s.as_bytes()).is_err() {

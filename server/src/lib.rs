@@ -9,5 +9,7 @@ pub mod decode;
 pub mod demo;
 pub mod links;
 pub mod live;
+pub mod mission;
 pub mod serve;
 pub mod store;
+pub mod vehicle;

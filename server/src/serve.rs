@@ -34,6 +34,7 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         hub: hub.clone(),
         health: Health::default(),
         flight: CurrentFlight::default(),
+        latest_status: Default::default(),
     };
 
     let tracker_spec = match cfg.tracker.clone() {
@@ -81,6 +82,8 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         flight: ctx.flight.clone(),
         token,
         uplink,
+        latest_status: ctx.latest_status.clone(),
+        mission_lock: Default::default(),
         console: ConsoleConfig {
             tile_url: cfg.tile_url.clone(),
             offline_tiles: false,

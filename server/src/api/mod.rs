@@ -3,6 +3,7 @@
 mod error;
 mod flights;
 mod live;
+mod mission;
 mod system;
 
 use std::path::Path;
@@ -14,7 +15,7 @@ use tower_http::services::{ServeDir, ServeFile};
 pub use error::ApiError;
 
 use crate::auth::{self, Token};
-use crate::links::autopilot::Uplink;
+use crate::links::autopilot::{LatestStatus, Uplink};
 use crate::links::health::Health;
 use crate::links::CurrentFlight;
 use crate::live::Hub;
@@ -30,6 +31,9 @@ pub struct AppState {
     pub token: Token,
     /// The autopilot uplink, when an autopilot link is configured.
     pub uplink: Option<Uplink>,
+    pub latest_status: LatestStatus,
+    /// One mission conversation at a time on the autopilot link.
+    pub mission_lock: std::sync::Arc<tokio::sync::Mutex<()>>,
     pub console: ConsoleConfig,
 }
 
@@ -37,6 +41,7 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
     let console = ServeDir::new(static_dir).fallback(ServeFile::new(static_dir.join("index.html")));
     let api = flights::router()
         .merge(live::router())
+        .merge(mission::router())
         .merge(system::router())
         .fallback(error::not_found)
         .layer(axum::middleware::from_fn_with_state(

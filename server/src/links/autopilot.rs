@@ -1,12 +1,14 @@
 //! The autopilot link's codec: MAVLink 2 bytes → raw records, status, fixes, events; and the
 //! uplink through which the mission protocol and commands reach the vehicle.
 
+use std::sync::{Arc, Mutex};
+
 use homeward_firmware::mavlink::RxFrame;
 use tokio::sync::{broadcast, mpsc};
 
 use super::codec::{Codec, CodecCounters};
 use crate::decode::mavlink::MavlinkDecoder;
-use crate::store::Ingested;
+use crate::store::{Ingested, StatusSample};
 
 pub const LINK: &str = "autopilot";
 
@@ -72,5 +74,21 @@ impl Uplink {
             },
             rx,
         )
+    }
+}
+
+/// The autopilot's most recent status, for decisions such as "only upload in PRELAUNCH".
+#[derive(Clone, Default)]
+pub struct LatestStatus(Arc<Mutex<Option<StatusSample>>>);
+
+impl LatestStatus {
+    pub fn set(&self, s: StatusSample) {
+        if let Ok(mut v) = self.0.lock() {
+            *v = Some(s);
+        }
+    }
+
+    pub fn get(&self) -> Option<StatusSample> {
+        self.0.lock().ok().and_then(|v| v.clone())
     }
 }

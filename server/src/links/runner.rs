@@ -24,6 +24,8 @@ pub struct LinkContext {
     pub hub: Hub,
     pub health: Health,
     pub flight: CurrentFlight,
+    /// Where the autopilot link keeps the vehicle's latest status.
+    pub latest_status: super::autopilot::LatestStatus,
 }
 
 /// Runs one link forever. Bytes from `outgoing` are written to the device (the autopilot
@@ -152,6 +154,9 @@ async fn store_and_publish(link: &'static str, ctx: &LinkContext, batch: Vec<Ing
             }
         }
     };
+    if let Some(last) = stored.statuses.last() {
+        ctx.latest_status.set(last.clone());
+    }
     publish(&ctx.hub, flight_id, link, stored);
 }
 

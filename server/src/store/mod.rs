@@ -5,6 +5,7 @@
 mod events;
 mod flights;
 mod ingest;
+mod missions;
 
 use std::path::Path;
 use std::str::FromStr;

@@ -8,6 +8,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 pub mod browser;
+pub mod vehicle;
 
 use homeward_server::demo::{open_pty, Pty};
 

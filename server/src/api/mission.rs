@@ -1,0 +1,153 @@
+//! `POST /api/flights/{id}/mission`: upload waypoints to the autopilot, read them back,
+//! compare; refused unless the autopilot is connected and in PRELAUNCH.
+
+use std::sync::atomic::{AtomicI64, Ordering};
+
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::routing::post;
+use axum::{Json, Router};
+use axum_extra::extract::WithRejection;
+use homeward_wire::{JobProgress, LiveMessage, MissionRequest, MissionResult};
+
+use super::{ApiError, AppState};
+use crate::mission::{self, MissionClient, MissionError};
+use crate::store::now_ms;
+
+/// The autopilot link counts as down when nothing arrived for this long.
+const LINK_STALE_MS: i64 = 5_000;
+static NEXT_JOB: AtomicI64 = AtomicI64::new(1);
+
+pub fn router() -> Router<AppState> {
+    Router::new().route("/flights/{id}/mission", post(upload))
+}
+
+async fn upload(
+    State(state): State<AppState>,
+    WithRejection(Path(id), _): WithRejection<Path<i64>, ApiError>,
+    WithRejection(Json(req), _): WithRejection<Json<MissionRequest>, ApiError>,
+) -> Result<Json<MissionResult>, ApiError> {
+    mission::validate(&req.waypoints).map_err(|e| ApiError::bad_request(e.to_string()))?;
+    if !state.store.flight_exists(id).await? {
+        return Err(ApiError::not_found(format!("flight {id} does not exist")));
+    }
+    let Some(uplink) = state.uplink.clone() else {
+        return Err(ApiError::conflict(
+            "no autopilot link is configured (start homeward with --autopilot PATH[:BAUD])",
+        ));
+    };
+    let health = state
+        .health
+        .get(crate::links::autopilot::LINK)
+        .unwrap_or_default();
+    let age_ms = health.last_rx_ms.map(|t| now_ms() - t);
+    if !health.connected || age_ms.is_none_or(|a| a > LINK_STALE_MS) {
+        let since = age_ms.map_or("never heard from".to_string(), |a| {
+            format!("silent for {:.1} s", a as f64 / 1000.0)
+        });
+        return Err(ApiError::conflict(format!(
+            "the autopilot link is down ({since}): mission not sent"
+        )));
+    }
+    match state.latest_status.get() {
+        Some(s) if s.phase == "PRELAUNCH" => {}
+        Some(s) => {
+            return Err(ApiError::conflict(format!(
+                "the autopilot is in {}: missions are uploaded only in PRELAUNCH",
+                s.phase
+            )))
+        }
+        None => {
+            return Err(ApiError::conflict(
+                "the autopilot has not reported its phase yet",
+            ))
+        }
+    }
+    let Ok(_guard) = state.mission_lock.try_lock() else {
+        return Err(ApiError::conflict("another mission upload is in progress"));
+    };
+
+    let job_id = NEXT_JOB.fetch_add(1, Ordering::Relaxed);
+    let n = req.waypoints.len();
+    let event = |kind: &'static str, message: String| {
+        let (store, hub) = (state.store.clone(), state.hub.clone());
+        async move {
+            if let Ok(event) = store.add_event(id, now_ms(), kind, &message).await {
+                hub.publish(&LiveMessage::Event { event });
+            }
+        }
+    };
+    event("mission_attempt", format!("uploading {n} waypoints")).await;
+    let job = |state_word: &str, progress: f64, message: String| LiveMessage::Job {
+        job: JobProgress {
+            job_id,
+            kind: "mission_upload".into(),
+            state: state_word.into(),
+            progress,
+            message,
+            result: None,
+        },
+    };
+    let hub = state.hub.clone();
+    let progress = move |done: usize, of: usize| {
+        hub.publish(&job(
+            "running",
+            done as f64 / of as f64,
+            format!("item {done} of {of}"),
+        ));
+    };
+
+    let mut client = MissionClient::new(&uplink);
+    let outcome: Result<Vec<_>, MissionError> = async {
+        client.upload(&req.waypoints, &progress).await?;
+        let back = client.download().await?;
+        mission::compare(&req.waypoints, &back)?;
+        Ok(back)
+    }
+    .await;
+    let q = &client.quality;
+    let result = match outcome {
+        Ok(read_back) => MissionResult {
+            ok: true,
+            frames_sent: q.sent,
+            retries: q.retries,
+            read_back,
+            message: format!(
+                "{n} waypoints uploaded and read back identical ({} retries, timeout {} ms)",
+                q.retries,
+                q.timeout().as_millis()
+            ),
+        },
+        Err(e) => MissionResult {
+            ok: false,
+            frames_sent: q.sent,
+            retries: q.retries,
+            read_back: Vec::new(),
+            message: e.to_string(),
+        },
+    };
+    let json = serde_json::to_string(&req.waypoints).unwrap_or_default();
+    state
+        .store
+        .add_mission_upload(id, now_ms(), &json, &result)
+        .await?;
+    event("mission_result", result.message.clone()).await;
+    state.hub.publish(&LiveMessage::Job {
+        job: JobProgress {
+            job_id,
+            kind: "mission_upload".into(),
+            state: if result.ok { "done" } else { "failed" }.into(),
+            progress: 1.0,
+            message: result.message.clone(),
+            result: serde_json::to_value(&result).ok(),
+        },
+    });
+    if result.ok {
+        Ok(Json(result))
+    } else {
+        Err(ApiError {
+            status: StatusCode::BAD_GATEWAY,
+            message: result.message,
+        })
+    }
+}
