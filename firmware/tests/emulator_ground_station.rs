@@ -1,0 +1,123 @@
+//! pymavlink as an independent ground station against the emulated AVR over a TCP bridge of
+//! USART0: mission upload with a lost request (the vehicle must re-request after the
+//! protocol timeout), read-back, a parameter write, and both surviving a reboot from EEPROM.
+
+mod support;
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+
+use support::*;
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free local port")
+}
+
+/// Starts the harness bridged to TCP and waits until it listens.
+fn start_vehicle(chip: &str, port: u16, extra: &[&str]) -> Child {
+    let mut child = Command::new(artifact("simavr-harness"))
+        .arg(chip)
+        .arg(elf(chip))
+        .arg("60")
+        .args(["--link-tcp", &port.to_string()])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start simavr-harness");
+    let out = child.stdout.take().expect("piped stdout");
+    let mut lines = BufReader::new(out).lines();
+    loop {
+        match lines.next() {
+            Some(Ok(l)) if l.starts_with("listening") => break,
+            Some(Ok(_)) => continue,
+            _ => panic!("harness exited before listening"),
+        }
+    }
+    // Keep draining its events so it never blocks on a full pipe.
+    std::thread::spawn(move || for _ in lines {});
+    child
+}
+
+fn gcs(port: u16, args: &[&str]) -> serde_json::Value {
+    let script = repo_root().join("firmware/tests/gcs_session.py");
+    let out = Command::new("python3")
+        .arg(script)
+        .arg(port.to_string())
+        .args(args)
+        .output()
+        .expect("start python3 (pymavlink ground station)");
+    assert!(
+        out.status.success(),
+        "ground station failed: {}{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    serde_json::from_slice(&out.stdout).expect("ground station prints JSON")
+}
+
+const MISSION: [[f64; 3]; 3] = [
+    [36.2012345, -97.1012345, 2000.0],
+    [36.1512345, -97.0912345, 1000.0],
+    [36.1323320, -97.0811710, 300.0],
+];
+
+fn assert_items_match(items: &serde_json::Value, chip: &str) {
+    let items = items.as_array().expect("items");
+    assert_eq!(items.len(), MISSION.len(), "{chip}: {items:?}");
+    for (it, want) in items.iter().zip(MISSION) {
+        assert_eq!(it["lat_e7"], (want[0] * 1e7).round() as i64, "{chip}");
+        assert_eq!(it["lon_e7"], (want[1] * 1e7).round() as i64, "{chip}");
+        assert_eq!(it["alt_m"].as_f64(), Some(want[2]), "{chip}");
+        assert_eq!(it["frame"], 5, "{chip}: MAV_FRAME_GLOBAL_INT");
+    }
+}
+
+#[test]
+fn pymavlink_uploads_a_mission_with_a_lost_request_reads_it_back_and_it_survives_a_reboot() {
+    for chip in CHIPS {
+        let dir = scratch(&format!("gcs-{chip}"));
+        let eeprom = dir.join("eeprom.bin").to_string_lossy().into_owned();
+        let port = free_port();
+        let mut vehicle = start_vehicle(chip, port, &["--eeprom-out", &eeprom]);
+        let mission = serde_json::to_string(&MISSION).expect("json");
+        let r = gcs(port, &["upload", &mission]);
+        let status = vehicle
+            .wait()
+            .expect("harness ends when the ground station hangs up");
+        assert!(status.success(), "{chip}: harness failed");
+
+        assert_eq!(r["heartbeat_type"], 28, "{chip}");
+        assert_eq!(r["mavlink2"], true, "{chip}");
+        assert_eq!(
+            r["upload"]["ack"], 0,
+            "{chip}: MAV_MISSION_ACCEPTED expected: {r}"
+        );
+        let reqs = r["upload"]["requests"].as_array().expect("requests");
+        let seqs: Vec<i64> = reqs.iter().map(|q| q[0].as_i64().unwrap_or(-1)).collect();
+        assert_eq!(seqs, [0, 1, 1, 2], "{chip}: item 1 must be requested again");
+        let gap_s = reqs[2][1].as_f64().unwrap_or(0.0) - reqs[1][1].as_f64().unwrap_or(0.0);
+        assert!(
+            (1.3..2.5).contains(&gap_s),
+            "{chip}: re-request after {gap_s:.2} s, protocol timeout is 1.5 s"
+        );
+        assert_items_match(&r["items"], chip);
+        assert!(
+            (r["steer_kp"].as_f64().unwrap_or(0.0) - 0.3).abs() < 1e-6,
+            "{chip}: {r}"
+        );
+
+        // Power cycle: a fresh emulator boots from the EEPROM the first one left behind.
+        let port = free_port();
+        let mut vehicle = start_vehicle(chip, port, &["--eeprom-in", &eeprom]);
+        let r = gcs(port, &["download"]);
+        vehicle.wait().expect("harness ends");
+        assert_items_match(&r["items"], chip);
+        assert!(
+            (r["steer_kp"].as_f64().unwrap_or(0.0) - 0.3).abs() < 1e-6,
+            "{chip}: {r}"
+        );
+    }
+}
