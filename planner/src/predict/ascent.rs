@@ -25,11 +25,15 @@ impl Stage for ConstantAscent {
         }
     }
 
+    fn end_alt_m(&self) -> Option<f64> {
+        Some(self.burst_alt_m)
+    }
+
     fn is_done(&self, s: &State) -> bool {
         s.alt_m >= self.burst_alt_m
     }
 
     fn step_s(&self) -> f64 {
-        20.0
+        30.0
     }
 }

@@ -54,12 +54,16 @@ impl Stage for FreeFall {
         }
     }
 
+    fn end_alt_m(&self) -> Option<f64> {
+        Some(self.end_alt_m)
+    }
+
     fn is_done(&self, s: &State) -> bool {
         s.alt_m <= self.end_alt_m
     }
 
     fn step_s(&self) -> f64 {
-        2.0
+        5.0
     }
 }
 

@@ -45,6 +45,11 @@ pub trait Stage {
     fn step_s(&self) -> f64 {
         10.0
     }
+    /// The altitude where the stage ends, when that is what ends it: lets the solver
+    /// land exactly on it instead of bisecting on [`Stage::is_done`].
+    fn end_alt_m(&self) -> Option<f64> {
+        None
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Error)]

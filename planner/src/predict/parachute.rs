@@ -33,6 +33,10 @@ impl Stage for Parachute {
         }
     }
 
+    fn end_alt_m(&self) -> Option<f64> {
+        Some(self.end_alt_m)
+    }
+
     fn is_done(&self, s: &State) -> bool {
         s.alt_m <= self.end_alt_m
     }

@@ -101,11 +101,15 @@ impl Stage for Parafoil {
         }
     }
 
+    fn end_alt_m(&self) -> Option<f64> {
+        Some(self.end_alt_m)
+    }
+
     fn is_done(&self, s: &State) -> bool {
         s.alt_m <= self.end_alt_m
     }
 
     fn step_s(&self) -> f64 {
-        5.0
+        10.0
     }
 }

@@ -5,8 +5,8 @@ use super::{PredictError, Stage, State, Velocity};
 use crate::geo::EARTH_MEAN_RADIUS_M;
 use crate::wind::WindField;
 
-/// Bisection steps locating a stage's end: 2⁻²⁰ of a step is well under a millisecond.
-const END_BISECTIONS: u32 = 20;
+/// Bisection steps locating a stage's end: 2⁻¹⁴ of a 20 s step is 1.2 ms, a few mm of altitude.
+const END_BISECTIONS: u32 = 14;
 
 #[derive(Clone, Copy)]
 struct Rates {
@@ -50,6 +50,43 @@ pub fn rk4_step(stage: &dyn Stage, s: &State, wind: &dyn WindField, dt: f64) -> 
     advance(s, k, dt)
 }
 
+/// Altitude tolerance when landing a stage on its end altitude, m.
+const END_ALT_TOL_M: f64 = 1e-6;
+
+/// The state within step `dt` from `s` where the altitude reaches `end` (regula falsi,
+/// Illinois variant: converges in a handful of RK4 steps).
+fn land_on_altitude(
+    stage: &dyn Stage,
+    s: &State,
+    next: &State,
+    wind: &dyn WindField,
+    dt: f64,
+    end: f64,
+) -> State {
+    let (mut a, mut fa) = (0.0, s.alt_m - end);
+    let (mut b, mut fb) = (dt, next.alt_m - end);
+    let mut best = *next;
+    for _ in 0..40 {
+        if fb == fa {
+            break;
+        }
+        let c = (b - fb * (b - a) / (fb - fa)).clamp(0.0, dt);
+        let sc = rk4_step(stage, s, wind, c);
+        let fc = sc.alt_m - end;
+        best = sc;
+        if fc.abs() < END_ALT_TOL_M {
+            break;
+        }
+        if (fc < 0.0) != (fb < 0.0) {
+            (a, fa) = (b, fb);
+        } else {
+            fa /= 2.0;
+        }
+        (b, fb) = (c, fc);
+    }
+    best
+}
+
 /// Integrates one stage from `start` until it reports done; returns every step's state,
 /// the first being `start` and the last the state where the stage ended.
 pub fn integrate(
@@ -76,6 +113,10 @@ pub fn integrate(
         }
         let next = rk4_step(stage, &s, wind, dt);
         if stage.is_done(&next) {
+            if let Some(end) = stage.end_alt_m() {
+                points.push(land_on_altitude(stage, &s, &next, wind, dt, end));
+                break;
+            }
             // Bisect the step for the moment the stage ends.
             let (mut lo, mut hi) = (0.0, dt);
             for _ in 0..END_BISECTIONS {
