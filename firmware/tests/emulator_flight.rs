@@ -258,3 +258,78 @@ fn a_blank_eeprom_says_it_has_neither_mission_nor_home_then_takes_the_first_fix(
         "{texts:?}"
     );
 }
+
+#[test]
+fn a_frozen_altitude_and_corrupted_sentences_are_counted_and_never_flown_on() {
+    // Like the EM-406A on ASTRO-15: the altitude sticks at 23 735 m while the payload still
+    // moves. Two sentences also arrive with a flipped character.
+    let track = Track::start(LAT0, LON0, 23_600.0)
+        .fly(2, 0.0, 0.0, 0.0)
+        .until_alt(23_735.0, 50.0, 90.0, 10.0)
+        .fly(16, 0.0, 90.0, 10.0);
+    let mut gps = gps_file(&track.samples);
+    for n in [4, 7] {
+        // Corrupt the n-th GGA line's altitude digits, leaving its checksum as it was.
+        let start = gps.match_indices("GPGGA").nth(n).expect("enough fixes").0;
+        let at = start + gps[start..].find(",M,").expect("altitude field") - 3;
+        gps.replace_range(at..at + 1, "7");
+    }
+    for chip in CHIPS {
+        let dir = scratch(&format!("gps-faults-{chip}"));
+        let gps_path = write_file(&dir, "gps.txt", gps.as_bytes());
+        let log = dir.join("link.log");
+        let log_s = log.to_string_lossy().into_owned();
+        let stdout = run_harness(
+            chip,
+            track.now().t_s + 1.5,
+            &["--gps", &gps_path, "--link-log", &log_s],
+        );
+        let (msgs, errors) = decode_link_log(&log);
+        assert_eq!(errors, 0);
+        let texts = status_texts(&msgs);
+        let frozen_at = texts
+            .iter()
+            .find(|(_, t)| t == "GPS FIX REFUSED: frozen altitude")
+            .map(|(t, _)| *t)
+            .unwrap_or_else(|| panic!("{chip}: no frozen-altitude report in {texts:?}"));
+        let sys = msgs
+            .iter()
+            .rev()
+            .find(|m| m.kind == "SYS_STATUS")
+            .expect("SYS_STATUS");
+        assert_eq!(sys.fields["errors_count1"], 2, "{chip}: bad NMEA checksums");
+        assert!(
+            sys.fields["errors_count2"].as_u64().unwrap_or(0) >= 3,
+            "{chip}: refused fixes"
+        );
+        // After the freeze is detected the reported position no longer advances.
+        let positions: Vec<u64> = msgs
+            .iter()
+            .filter(|m| m.kind == "GLOBAL_POSITION_INT" && m.t_us / 1e6 > frozen_at + 1.5)
+            .map(|m| m.fields["time_boot_ms"].as_u64().unwrap_or(0))
+            .collect();
+        assert!(positions.len() >= 2, "{chip}");
+        assert!(
+            positions.windows(2).all(|w| w[0] == w[1]),
+            "{chip}: a refused fix was used: {positions:?}"
+        );
+        // In ASCENT the servo stays neutral and nothing is released.
+        assert!(
+            pwm_changes(&stdout).iter().all(|&(_, us)| us == 1500),
+            "{chip}"
+        );
+        assert!(
+            pin_edges(&stdout, "cutdown").iter().all(|e| e.1 == 0),
+            "{chip}"
+        );
+        let hb = msgs
+            .iter()
+            .rev()
+            .find(|m| m.kind == "HEARTBEAT")
+            .expect("HEARTBEAT");
+        assert_eq!(
+            hb.fields["custom_mode"], 1,
+            "{chip}: still ASCENT (phase 1)"
+        );
+    }
+}
