@@ -79,3 +79,24 @@ fn longitude_wraps_across_the_date_line() {
 fn a_file_that_is_not_grib_is_an_error() {
     assert!(GfsWind::from_grib2(b"PRES HGHT not a grib file").is_err());
 }
+
+#[test]
+fn a_balloon_under_the_winter_westerlies_bursts_east_of_its_launch() {
+    use homeward_planner::predict::ascent::ConstantAscent;
+    use homeward_planner::predict::{predict, Stage, State};
+    let g = gfs();
+    let launch = State {
+        t_s: 0.0,
+        lat_deg: 40.0,
+        lon_deg: -100.0,
+        alt_m: 1000.0,
+    };
+    let stages: Vec<Box<dyn Stage>> = vec![Box::new(ConstantAscent {
+        rate_mps: 5.0,
+        burst_alt_m: 25_000.0,
+    })];
+    let b = predict(launch, &stages, &g).unwrap().burst().unwrap();
+    // Over an hour and a half in a mean westerly of tens of m/s: well over 50 km east.
+    let east_km = (b.lon_deg - launch.lon_deg).to_radians() * 6371.0 * 40f64.to_radians().cos();
+    assert!(east_km > 50.0, "{east_km} km");
+}
