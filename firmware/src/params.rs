@@ -70,6 +70,8 @@ param_table! {
     GpsVzMaxMps = "GPS_VZ_MAX", 300.0, 20.0, 1000.0, "m/s";
     /// Below this ground speed the GPS course means nothing: steer neutral (ours).
     MinGsMps = "MIN_GS", 1.0, 0.0, 10.0, "m/s";
+    /// GPS serial speed, applied at boot: 4800 (Garmin GPS 18, thesis §5.4) or 9600.
+    GpsBaud = "GPS_BAUD", 4800.0, 4800.0, 9600.0, "baud";
 }
 
 /// Number of parameters.
@@ -127,6 +129,15 @@ impl Default for Params {
 }
 
 impl Params {
+    /// The GPS baud rate to configure: 9600 if GPS_BAUD is nearer 9600, else 4800.
+    pub fn gps_baud(&self) -> u32 {
+        if self.get(Param::GpsBaud) >= 7200.0 {
+            9600
+        } else {
+            4800
+        }
+    }
+
     pub fn defaults() -> Self {
         let mut values = [0.0; COUNT];
         for (v, d) in values.iter_mut().zip(DEFS) {
@@ -203,6 +214,16 @@ mod tests {
         id[..8].copy_from_slice(b"STEER_KP");
         assert_eq!(Param::from_name(&id), Some(Param::SteerKp));
         assert_eq!(Param::from_name(b"NOPE"), None);
+    }
+
+    #[test]
+    fn gps_baud_snaps_to_the_two_supported_rates() {
+        let mut p = Params::defaults();
+        assert_eq!(p.gps_baud(), 4800);
+        p.set(Param::GpsBaud, 9600.0).unwrap();
+        assert_eq!(p.gps_baud(), 9600);
+        p.set(Param::GpsBaud, 5000.0).unwrap();
+        assert_eq!(p.gps_baud(), 4800);
     }
 
     #[test]

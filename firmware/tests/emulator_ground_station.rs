@@ -1,6 +1,7 @@
 //! pymavlink as an independent ground station against the emulated AVR over a TCP bridge of
 //! USART0: mission upload with a lost request (the vehicle must re-request after the
-//! protocol timeout), read-back, a parameter write, and both surviving a reboot from EEPROM.
+//! protocol timeout), read-back, a parameter write, a relay ground test by COMMAND_LONG, and
+//! the mission and parameter surviving a reboot from EEPROM.
 
 mod support;
 
@@ -16,8 +17,23 @@ fn free_port() -> u16 {
         .expect("a free local port")
 }
 
+/// A running emulator and the thread collecting its event lines.
+struct Vehicle {
+    child: Child,
+    events: std::thread::JoinHandle<Vec<String>>,
+}
+
+impl Vehicle {
+    /// Waits for the harness to end (it does when the ground station hangs up).
+    fn finish(mut self) -> String {
+        let status = self.child.wait().expect("harness ends");
+        assert!(status.success(), "harness failed");
+        self.events.join().expect("event reader").join("\n")
+    }
+}
+
 /// Starts the harness bridged to TCP and waits until it listens.
-fn start_vehicle(chip: &str, port: u16, extra: &[&str]) -> Child {
+fn start_vehicle(chip: &str, port: u16, extra: &[&str]) -> Vehicle {
     let mut child = Command::new(artifact("simavr-harness"))
         .arg(chip)
         .arg(elf(chip))
@@ -37,8 +53,8 @@ fn start_vehicle(chip: &str, port: u16, extra: &[&str]) -> Child {
         }
     }
     // Keep draining its events so it never blocks on a full pipe.
-    std::thread::spawn(move || for _ in lines {});
-    child
+    let events = std::thread::spawn(move || lines.map_while(Result::ok).collect());
+    Vehicle { child, events }
 }
 
 fn gcs(port: u16, args: &[&str]) -> serde_json::Value {
@@ -81,13 +97,10 @@ fn pymavlink_uploads_a_mission_with_a_lost_request_reads_it_back_and_it_survives
         let dir = scratch(&format!("gcs-{chip}"));
         let eeprom = dir.join("eeprom.bin").to_string_lossy().into_owned();
         let port = free_port();
-        let mut vehicle = start_vehicle(chip, port, &["--eeprom-out", &eeprom]);
+        let vehicle = start_vehicle(chip, port, &["--eeprom-out", &eeprom]);
         let mission = serde_json::to_string(&MISSION).expect("json");
         let r = gcs(port, &["upload", &mission]);
-        let status = vehicle
-            .wait()
-            .expect("harness ends when the ground station hangs up");
-        assert!(status.success(), "{chip}: harness failed");
+        let events = vehicle.finish();
 
         assert_eq!(r["heartbeat_type"], 28, "{chip}");
         assert_eq!(r["mavlink2"], true, "{chip}");
@@ -108,12 +121,21 @@ fn pymavlink_uploads_a_mission_with_a_lost_request_reads_it_back_and_it_survives
             (r["steer_kp"].as_f64().unwrap_or(0.0) - 0.3).abs() < 1e-6,
             "{chip}: {r}"
         );
+        assert_eq!(
+            r["relay_ack"],
+            serde_json::json!([181, 0]),
+            "{chip}: DO_SET_RELAY accepted"
+        );
+        assert!(
+            pin_edges(&events, "cutdown").iter().any(|e| e.1 == 1),
+            "{chip}: the relay pin never rose"
+        );
 
         // Power cycle: a fresh emulator boots from the EEPROM the first one left behind.
         let port = free_port();
-        let mut vehicle = start_vehicle(chip, port, &["--eeprom-in", &eeprom]);
+        let vehicle = start_vehicle(chip, port, &["--eeprom-in", &eeprom]);
         let r = gcs(port, &["download"]);
-        vehicle.wait().expect("harness ends");
+        vehicle.finish();
         assert_items_match(&r["items"], chip);
         assert!(
             (r["steer_kp"].as_f64().unwrap_or(0.0) - 0.3).abs() < 1e-6,

@@ -3,7 +3,8 @@
 
     gcs_session.py PORT upload MISSION_JSON   upload the mission, ignoring the vehicle's first
                                               request for item 1 (so it must time out and ask
-                                              again), set STEER_KP = 0.3, then download
+                                              again), set STEER_KP = 0.3, test the cut-down
+                                              relay with COMMAND_LONG, then download
     gcs_session.py PORT download              download the mission and read STEER_KP
 
 MISSION_JSON is a list of [lat_deg, lon_deg, alt_m]. Prints one JSON object with what the
@@ -90,6 +91,10 @@ def main():
         result["upload"] = upload(conn, mission)
         conn.mav.param_set_send(1, 1, b"STEER_KP", 0.3, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
         wait(conn, "PARAM_VALUE")
+        # Ground test of the cut-down relay: MAV_CMD_DO_SET_RELAY(relay 0, on).
+        conn.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_DO_SET_RELAY, 0, 0, 1, 0, 0, 0, 0, 0)
+        ack = wait(conn, "COMMAND_ACK")
+        result["relay_ack"] = [ack.command, ack.result]
     result["items"] = download(conn)
     result["steer_kp"] = read_param(conn, "STEER_KP")
     print(json.dumps(result))

@@ -8,8 +8,7 @@ use crate::hal;
 
 /// MAVLink link on USART0 (FTDI header / telemetry radio default).
 pub const LINK_BAUD: u32 = 57_600;
-/// NMEA GPS on USART1 (Garmin GPS 18 and EM-406A default, thesis §5.4).
-pub const GPS_BAUD: u32 = 4_800;
+// The GPS on USART1 runs at the GPS_BAUD parameter (4800 or 9600), read at boot.
 
 /// The on-chip EEPROM.
 pub struct AvrEeprom;

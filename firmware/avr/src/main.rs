@@ -14,7 +14,7 @@ use homeward_firmware::autopilot::Autopilot;
 use homeward_firmware::gps::GpsEvent;
 use homeward_firmware::link::Link;
 
-use board::{AvrEeprom, LinkTx, GPS_BAUD, LINK_BAUD};
+use board::{AvrEeprom, LinkTx, LINK_BAUD};
 
 // Soft-float comes from avr-libc's hand-written assembly (libm.a), linked ahead of
 // compiler_builtins' generic Rust versions: several times faster and smaller on an 8-bit core.
@@ -31,13 +31,13 @@ pub extern "C" fn main() -> ! {
     hal::pins::init();
     hal::clock::init();
     hal::uart::USART0.init(LINK_BAUD);
-    hal::uart::USART1.init(GPS_BAUD);
     let mut ee = AvrEeprom;
     // SAFETY: main is the only user of these statics (ISRs touch only the HAL rings).
     let (ap, link) = unsafe {
         let ap = (*addr_of_mut!(AUTOPILOT)).write(Autopilot::boot(&mut ee));
         (ap, &mut *addr_of_mut!(LINK))
     };
+    hal::uart::USART1.init(ap.params.gps_baud());
     let mut servo_us = ap.outputs(0).servo_us;
     hal::servo::init(servo_us);
     hal::interrupt::enable();
