@@ -297,3 +297,69 @@ pub fn parse_wind_file(
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::str::FromStr;
+
+    const EXAMPLE: &str = include_str!("../scenarios/example.toml");
+
+    #[test]
+    fn the_example_parses_with_its_table_wind_and_thesis_sized_uncertainty_set() {
+        let s = Scenario::from_str(EXAMPLE).unwrap();
+        assert!(matches!(s.wind, WindSpec::Table(_)));
+        assert_eq!(s.uncertainty.scenario_count(), 162);
+        assert_eq!(s.plan.waypoints.stages_per_waypoint, 3);
+        assert_eq!(
+            s.parafoil.as_ref().unwrap().deploy_alt_m,
+            DeployAlt::Word("auto".into())
+        );
+    }
+
+    #[test]
+    fn an_unknown_planning_key_is_rejected() {
+        let text = EXAMPLE.replace("states_per_stage = 40", "states_per_stag = 40");
+        assert!(Scenario::from_str(&text).is_err());
+    }
+
+    #[test]
+    fn a_deployment_altitude_word_other_than_auto_is_rejected() {
+        let text = EXAMPLE.replace("deploy_alt_m = \"auto\"", "deploy_alt_m = \"high\"");
+        assert!(matches!(
+            Scenario::from_str(&text),
+            Err(ScenarioError::Invalid(_))
+        ));
+        let text = EXAMPLE.replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 3500.0");
+        assert_eq!(
+            Scenario::from_str(&text)
+                .unwrap()
+                .parafoil
+                .unwrap()
+                .deploy_alt_m,
+            DeployAlt::Metres(3500.0)
+        );
+    }
+
+    #[test]
+    fn a_wind_file_is_handed_back_to_the_caller_to_read() {
+        let text = EXAMPLE.replace(
+            "source = \"table\"",
+            "source = \"file\"\npath = \"camborne.txt\"\nformat = \"wyoming\"\n[ignored_table]",
+        );
+        // The table keys now sit in an unknown table: rejected, naming it.
+        assert!(Scenario::from_str(&text).is_err());
+        let start = EXAMPLE.find("[wind]").unwrap();
+        let end = EXAMPLE.find("# What the robust").unwrap();
+        let text = format!(
+            "{}[wind]\nsource = \"file\"\npath = \"camborne.txt\"\nformat = \"wyoming\"\n\n{}",
+            &EXAMPLE[..start],
+            &EXAMPLE[end..]
+        );
+        let s = Scenario::from_str(&text).unwrap();
+        assert_eq!(s.wind_file(), Some(("camborne.txt", WindFormat::Wyoming)));
+        assert!(s.wind_field(None).is_err());
+        let bad = s.wind_field(Some(b"   PRES   HGHT   DRCT   SKNT\n    hPa      m    deg   knot\n 1000.0     xx    270     10\n")).err().unwrap();
+        assert!(bad.to_string().contains("line 3"), "{bad}");
+    }
+}
