@@ -33,7 +33,8 @@ impl Stage for ConstantAscent {
         s.alt_m >= self.burst_alt_m
     }
 
+    /// Tawhiri's step: the velocity is the wind's, piecewise smooth over hundreds of metres.
     fn step_s(&self) -> f64 {
-        30.0
+        60.0
     }
 }

@@ -38,6 +38,6 @@ impl Stage for FinalApproach {
     }
 
     fn step_s(&self) -> f64 {
-        5.0
+        10.0
     }
 }
