@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 cargo +stable build -q -p homeward-frontend --target wasm32-unknown-unknown --profile wasm-release
-wasm=target/wasm32-unknown-unknown/wasm-release/homeward-frontend.wasm
+wasm="${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/wasm-release/homeward-frontend.wasm"
 rm -rf static/pkg && mkdir -p static/pkg
 wasm-bindgen --target web --no-typescript --out-dir static/pkg "$wasm"
 raw=$(stat -c %s static/pkg/homeward-frontend_bg.wasm)

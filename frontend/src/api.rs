@@ -1,19 +1,112 @@
-//! Reads from the server's HTTP API.
+//! Requests to the server's HTTP API. Mutating requests carry the session's token as
+//! `Authorization: Bearer …`; an error response's JSON `ApiError` message is passed on.
 
-use homeward_wire::{Flight, Track};
+use gloo_net::http::{Request, Response};
+use homeward_wire::{
+    ApiError, ConsoleConfig, Flight, FlightEvent, MissionRequest, MissionResult, ReplayControl,
+    ReplayState, Track,
+};
+use serde::de::DeserializeOwned;
 
-pub async fn flights() -> Result<Vec<Flight>, gloo_net::Error> {
-    gloo_net::http::Request::get("/api/flights")
-        .send()
-        .await?
-        .json()
-        .await
+/// What a request can fail with, in words for the status line.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ApiFailure {
+    /// 401: the token is missing or wrong; the console asks for it again.
+    Unauthorized(String),
+    Other(String),
 }
 
-pub async fn track(flight_id: i64) -> Result<Track, gloo_net::Error> {
-    gloo_net::http::Request::get(&format!("/api/flights/{flight_id}/track"))
-        .send()
-        .await?
-        .json()
-        .await
+impl std::fmt::Display for ApiFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ApiFailure::Unauthorized(m) => write!(f, "not authorised: {m}"),
+            ApiFailure::Other(m) => f.write_str(m),
+        }
+    }
+}
+
+fn net(e: gloo_net::Error) -> ApiFailure {
+    ApiFailure::Other(e.to_string())
+}
+
+async fn decode<T: DeserializeOwned>(r: Response) -> Result<T, ApiFailure> {
+    if r.ok() {
+        return r.json().await.map_err(net);
+    }
+    let status = r.status();
+    let message = match r.json::<ApiError>().await {
+        Ok(e) => e.message,
+        Err(_) => format!("HTTP {status}"),
+    };
+    Err(if status == 401 {
+        ApiFailure::Unauthorized(message)
+    } else {
+        ApiFailure::Other(message)
+    })
+}
+
+async fn get<T: DeserializeOwned>(url: &str) -> Result<T, ApiFailure> {
+    decode(Request::get(url).send().await.map_err(net)?).await
+}
+
+async fn post<B: serde::Serialize, T: DeserializeOwned>(
+    url: &str,
+    body: &B,
+    token: &str,
+) -> Result<T, ApiFailure> {
+    let req = Request::post(url)
+        .header("Authorization", &format!("Bearer {token}"))
+        .json(body)
+        .map_err(net)?;
+    decode(req.send().await.map_err(net)?).await
+}
+
+pub async fn config() -> Result<ConsoleConfig, ApiFailure> {
+    get("/api/config").await
+}
+
+pub async fn flights() -> Result<Vec<Flight>, ApiFailure> {
+    get("/api/flights").await
+}
+
+/// One source's track, decimated by the server to `max_points` when given.
+pub async fn track(
+    flight_id: i64,
+    source: &str,
+    from_ms: Option<i64>,
+    max_points: Option<usize>,
+) -> Result<Track, ApiFailure> {
+    let mut url = format!("/api/flights/{flight_id}/track?source={source}");
+    if let Some(f) = from_ms {
+        url.push_str(&format!("&from_ms={f}"));
+    }
+    if let Some(m) = max_points {
+        url.push_str(&format!("&max_points={m}"));
+    }
+    get(&url).await
+}
+
+pub async fn events(flight_id: i64) -> Result<Vec<FlightEvent>, ApiFailure> {
+    get(&format!("/api/flights/{flight_id}/events")).await
+}
+
+pub async fn replay(
+    flight_id: i64,
+    control: &ReplayControl,
+    token: &str,
+) -> Result<ReplayState, ApiFailure> {
+    post(&format!("/api/flights/{flight_id}/replay"), control, token).await
+}
+
+pub async fn mission(
+    flight_id: i64,
+    request: &MissionRequest,
+    token: &str,
+) -> Result<MissionResult, ApiFailure> {
+    post(&format!("/api/flights/{flight_id}/mission"), request, token).await
+}
+
+/// Link of an export file.
+pub fn export_url(flight_id: i64, format: &str) -> String {
+    format!("/api/flights/{flight_id}/export.{format}")
 }

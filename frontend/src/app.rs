@@ -1,189 +1,728 @@
-//! The console's root component: a full-window map with a small status panel.
+//! The console's root component: the map, and the panels around it (layers and legend,
+//! planning, flight, flights and replay, mission). View state lives in one reducer; the
+//! Leaflet map and the live tracks live in `Shared`, outside Yew's render cycle.
 
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use homeward_wire::{Fix, LiveMessage};
+use homeward_wire::{
+    AutopilotStatus, Fix, Flight, FlightEvent, JobProgress, LinkHealth, LiveMessage,
+    LivePrediction, MissionRequest, MissionResult, ReplayControl, ReplayState,
+};
 use wasm_bindgen::JsCast;
 use yew::prelude::*;
 
-use crate::map_view::MapView;
-use crate::{api, live};
+use crate::api::{self, ApiFailure};
+use crate::map_view::{LayerId, MapView, LEGEND};
+use crate::panels;
+use crate::plan::{self, PlanInputs, PlanView};
+use crate::telemetry::{self, FlightState};
+use crate::tiles::TileSource;
+use crate::units::Units;
+use crate::{live, session};
 
-/// What the status panel shows.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Status {
+/// Where a map click puts things.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClickMode {
+    Target,
+    Launch,
+    Nothing,
+}
+
+/// A mission upload as the panel shows it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Upload {
+    pub running: bool,
+    /// Fraction reported by the server's upload job.
+    pub progress: f64,
+    pub message: String,
+    pub sent: Vec<homeward_wire::Waypoint>,
+    pub result: Option<MissionResult>,
+}
+
+/// Everything the panels render.
+#[derive(Clone, PartialEq)]
+pub struct Ui {
+    pub units: Units,
+    pub inputs: PlanInputs,
+    pub plan: Rc<PlanView>,
+    pub plan_ms: f64,
+    /// Index into `plan.corridor_alts_m`, or `None` for all corridors.
+    pub corridor: Option<usize>,
+    pub visible: Vec<(LayerId, bool)>,
+    pub click: ClickMode,
+    pub map_ready: bool,
+    pub tiles: String,
+    pub connected: bool,
+    pub flights: Vec<Flight>,
+    /// Follow the newest flight (true) or stay on the one picked in the list.
+    pub follow_newest: bool,
     pub flight_id: Option<i64>,
     pub fixes: usize,
     pub last: Option<Fix>,
-    pub connected: bool,
+    pub state: FlightState,
+    /// (time s since first fix, alt m) for the altitude chart, decimated.
+    pub alt_series: Vec<(f64, f64)>,
+    pub first_fix_ms: Option<i64>,
+    pub status: Option<AutopilotStatus>,
+    pub links: Vec<LinkHealth>,
+    pub prediction: Option<LivePrediction>,
+    pub events: Vec<FlightEvent>,
+    pub replay: Option<ReplayState>,
+    pub replay_speed: f64,
+    pub token: Option<String>,
+    pub upload: Upload,
+    pub notice: String,
+    pub now_ms: i64,
 }
 
-pub enum StatusAction {
-    Connected,
-    Track { flight_id: i64, fixes: Vec<Fix> },
-    Fix(Fix),
+impl Default for Ui {
+    fn default() -> Self {
+        Self {
+            units: Units::Metric,
+            inputs: PlanInputs::default(),
+            plan: Rc::new(PlanView::default()),
+            plan_ms: 0.0,
+            corridor: None,
+            visible: LEGEND.iter().map(|(id, _, _)| (*id, true)).collect(),
+            click: ClickMode::Target,
+            map_ready: false,
+            tiles: String::new(),
+            connected: false,
+            flights: Vec::new(),
+            follow_newest: true,
+            flight_id: None,
+            fixes: 0,
+            last: None,
+            state: FlightState::default(),
+            alt_series: Vec::new(),
+            first_fix_ms: None,
+            status: None,
+            links: Vec::new(),
+            prediction: None,
+            events: Vec::new(),
+            replay: None,
+            replay_speed: 10.0,
+            token: session::token(),
+            upload: Upload::default(),
+            notice: String::new(),
+            now_ms: 0,
+        }
+    }
 }
 
-impl Reducible for Status {
-    type Action = StatusAction;
+pub enum Action {
+    ToggleUnits,
+    Edit(Rc<dyn Fn(&mut PlanInputs)>),
+    MapClick(f64, f64),
+    SetClick(ClickMode),
+    Planned(Rc<PlanView>, f64),
+    Corridor(Option<usize>),
+    Toggle(LayerId),
+    MapReady(String),
+    Connected(bool),
+    Flights(Vec<Flight>),
+    Select(i64),
+    FollowNewest,
+    Shown(i64),
+    Telemetry {
+        fixes: usize,
+        last: Option<Fix>,
+        state: FlightState,
+        alt_series: Vec<(f64, f64)>,
+        first_fix_ms: Option<i64>,
+    },
+    Status(AutopilotStatus),
+    Link(LinkHealth),
+    Prediction(LivePrediction),
+    Event(FlightEvent),
+    Events(Vec<FlightEvent>),
+    Job(JobProgress),
+    Replay(ReplayState),
+    ReplaySpeed(f64),
+    Token(Option<String>),
+    UploadStarted(Vec<homeward_wire::Waypoint>),
+    UploadDone(Result<MissionResult, String>),
+    Notice(String),
+    Tick(i64),
+}
 
-    fn reduce(self: Rc<Self>, action: StatusAction) -> Rc<Self> {
+impl Reducible for Ui {
+    type Action = Action;
+
+    fn reduce(self: Rc<Self>, action: Action) -> Rc<Self> {
         let mut s = (*self).clone();
         match action {
-            StatusAction::Connected => s.connected = true,
-            StatusAction::Track { flight_id, fixes } => {
-                s.flight_id = Some(flight_id);
-                s.fixes = fixes.len();
-                s.last = fixes.last().cloned();
+            Action::ToggleUnits => s.units = s.units.toggled(),
+            Action::Edit(f) => f(&mut s.inputs),
+            Action::MapClick(lat, lon) => match s.click {
+                ClickMode::Target => {
+                    s.inputs.target_lat_deg = lat;
+                    s.inputs.target_lon_deg = lon;
+                }
+                ClickMode::Launch => {
+                    s.inputs.launch_lat_deg = lat;
+                    s.inputs.launch_lon_deg = lon;
+                }
+                ClickMode::Nothing => return self,
+            },
+            Action::SetClick(m) => s.click = m,
+            Action::Planned(p, ms) => {
+                if s.corridor.is_some_and(|i| i >= p.corridor_alts_m.len()) {
+                    s.corridor = None;
+                }
+                s.plan = p;
+                s.plan_ms = ms;
             }
-            StatusAction::Fix(f) => {
-                s.fixes += 1;
-                s.last = Some(f);
+            Action::Corridor(c) => s.corridor = c,
+            Action::Toggle(id) => {
+                for (i, v) in s.visible.iter_mut() {
+                    if *i == id {
+                        *v = !*v;
+                    }
+                }
             }
+            Action::MapReady(tiles) => {
+                s.map_ready = true;
+                s.tiles = tiles;
+            }
+            Action::Connected(c) => s.connected = c,
+            Action::Flights(f) => s.flights = f,
+            Action::Select(id) => {
+                s.follow_newest = false;
+                s.flight_id = Some(id);
+            }
+            Action::FollowNewest => s.follow_newest = true,
+            Action::Shown(id) => {
+                if s.flight_id != Some(id) {
+                    s.events.clear();
+                    s.status = None;
+                    s.prediction = None;
+                    s.replay = None;
+                }
+                s.flight_id = Some(id);
+            }
+            Action::Telemetry {
+                fixes,
+                last,
+                state,
+                alt_series,
+                first_fix_ms,
+            } => {
+                s.fixes = fixes;
+                s.last = last;
+                s.state = state;
+                s.alt_series = alt_series;
+                s.first_fix_ms = first_fix_ms;
+            }
+            Action::Status(st) => s.status = Some(st),
+            Action::Link(h) => match s.links.iter_mut().find(|l| l.link == h.link) {
+                Some(l) => *l = h,
+                None => s.links.push(h),
+            },
+            Action::Prediction(p) => s.prediction = Some(p),
+            Action::Event(e) => {
+                if Some(e.flight_id) == s.flight_id && !s.events.iter().any(|x| x.id == e.id) {
+                    s.events.push(e);
+                }
+            }
+            Action::Events(e) => s.events = e,
+            Action::Job(j) => {
+                if j.kind == "mission_upload" {
+                    s.upload.progress = j.progress;
+                    s.upload.message = j.message;
+                }
+            }
+            Action::Replay(r) => {
+                s.replay_speed = if r.speed > 0.0 {
+                    r.speed
+                } else {
+                    s.replay_speed
+                };
+                s.replay = Some(r);
+            }
+            Action::ReplaySpeed(v) => s.replay_speed = v,
+            Action::Token(t) => {
+                session::set_token(t.as_deref());
+                s.token = t;
+            }
+            Action::UploadStarted(sent) => {
+                s.upload = Upload {
+                    running: true,
+                    sent,
+                    message: "uploading…".into(),
+                    ..Upload::default()
+                };
+            }
+            Action::UploadDone(r) => {
+                s.upload.running = false;
+                match r {
+                    Ok(m) => {
+                        s.upload.progress = 1.0;
+                        s.upload.message = m.message.clone();
+                        s.upload.result = Some(m);
+                    }
+                    Err(e) => s.upload.message = e,
+                }
+            }
+            Action::Notice(n) => s.notice = n,
+            Action::Tick(t) => s.now_ms = t,
         }
         Rc::new(s)
     }
 }
 
-/// Map and the flight it shows, shared by the live callbacks.
-struct Console {
-    view: MapView,
-    flight_id: Option<i64>,
+/// What lives outside the render cycle: the map and the flight it shows.
+pub struct Shared {
+    pub map: Option<MapView>,
+    pub flight_id: Option<i64>,
+    pub follow_newest: bool,
+    /// The flight picked in the list (when not following the newest).
+    pub selected: Option<i64>,
     /// A track load is in flight; live fixes wait in `pending` until it lands.
-    loading: bool,
-    pending: Vec<Fix>,
+    pub loading: bool,
+    pub pending: Vec<(String, Fix)>,
+    pub target: (f64, f64),
+    pub tracker: Vec<Fix>,
 }
 
-/// What became of a live fix.
-enum LiveFix {
-    Drawn(Fix),
-    Held,
-    NeedsLoad,
+pub type SharedRef = Rc<RefCell<Shared>>;
+
+/// Sources whose tracks the console draws.
+const SOURCES: [&str; 2] = ["tracker", "autopilot"];
+
+/// Most points of the altitude chart.
+const CHART_POINTS: usize = 400;
+
+/// Recomputes the flight panel's numbers after the tracker fixes changed.
+fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
+    let fixes = &shared.tracker;
+    let first = fixes.first().map(|f| f.time_ms);
+    let series = crate::charts::altitude_series(fixes, CHART_POINTS);
+    dispatch.dispatch(Action::Telemetry {
+        fixes: fixes.len(),
+        last: fixes.last().cloned(),
+        state: telemetry::flight_state(fixes, Some(shared.target)),
+        alt_series: series,
+        first_fix_ms: first,
+    });
 }
 
-impl Console {
-    /// Takes a live fix: drawn now, or held while the flight's track is (re)loading.
-    fn live_fix(&mut self, flight_id: i64, fix: Fix) -> LiveFix {
-        if self.loading {
-            self.pending.push(fix);
-            LiveFix::Held
-        } else if self.flight_id == Some(flight_id) {
-            self.view.push(&fix);
-            LiveFix::Drawn(fix)
+/// Loads the flight to show (the newest, or the one picked) and draws its tracks, then
+/// the live fixes that arrived meanwhile. For the flight already shown it asks only for
+/// what is newer than the last fix: the gap a reconnect left.
+pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) {
+    shared.borrow_mut().loading = true;
+    let flights = api::flights().await.unwrap_or_default();
+    dispatch.dispatch(Action::Flights(flights.clone()));
+    let wanted = {
+        let s = shared.borrow();
+        if s.follow_newest {
+            flights.iter().max_by_key(|f| f.id).map(|f| f.id)
         } else {
-            self.loading = true;
-            self.pending.push(fix);
-            LiveFix::NeedsLoad
+            s.selected
         }
-    }
-}
-
-/// Loads the newest flight's track into the map (on connect, and when a new flight starts),
-/// then draws the live fixes that arrived meanwhile and are newer than the loaded track.
-async fn load_latest(console: Rc<RefCell<Console>>, status: UseReducerDispatcher<Status>) {
-    console.borrow_mut().loading = true;
-    let track = match api::flights().await {
-        Ok(flights) => match flights.last() {
-            Some(f) => api::track(f.id).await.ok(),
-            None => None,
-        },
-        Err(_) => None,
     };
-    let mut c = console.borrow_mut();
-    c.loading = false;
-    let pending = std::mem::take(&mut c.pending);
-    let Some(track) = track else {
+    let Some(id) = wanted else {
+        let again = {
+            let mut s = shared.borrow_mut();
+            s.loading = false;
+            !s.pending.is_empty()
+        };
         // Fixes arrived while we found no flight: their flight exists now, look again.
-        if !pending.is_empty() {
-            wasm_bindgen_futures::spawn_local(load_latest(console.clone(), status.clone()));
+        if again {
+            wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
         }
         return;
     };
-    let new_flight = c.flight_id != Some(track.flight_id);
-    c.flight_id = Some(track.flight_id);
-    c.view.set_track(&track.fixes, new_flight);
-    let last_ms = track.fixes.last().map_or(i64::MIN, |f| f.time_ms);
-    status.dispatch(StatusAction::Track {
-        flight_id: track.flight_id,
-        fixes: track.fixes,
-    });
-    for fix in pending.into_iter().filter(|f| f.time_ms > last_ms) {
-        c.view.push(&fix);
-        status.dispatch(StatusAction::Fix(fix));
+    let same = shared.borrow().flight_id == Some(id);
+    let mut tracks = Vec::new();
+    for source in SOURCES {
+        let from_ms = if same {
+            let s = shared.borrow();
+            let last = if source == "tracker" {
+                s.tracker.last().map(|f| f.time_ms)
+            } else {
+                None
+            };
+            last.map(|t| t + 1)
+        } else {
+            None
+        };
+        let fixes = api::track(id, source, from_ms, None)
+            .await
+            .map(|t| t.fixes)
+            .unwrap_or_default();
+        tracks.push((source, from_ms, fixes));
     }
+    let events = api::events(id).await.unwrap_or_default();
+    let mut s = shared.borrow_mut();
+    s.loading = false;
+    let pending = std::mem::take(&mut s.pending);
+    let new_flight = s.flight_id != Some(id);
+    s.flight_id = Some(id);
+    if new_flight {
+        s.tracker.clear();
+        if let Some(m) = s.map.as_mut() {
+            m.clear_tracks();
+        }
+    }
+    for (source, from_ms, fixes) in tracks {
+        let refill = from_ms.is_some();
+        let merged = if source == "tracker" {
+            let last = s.tracker.last().map_or(i64::MIN, |f| f.time_ms);
+            let mut all = if refill {
+                s.tracker.clone()
+            } else {
+                Vec::new()
+            };
+            all.extend(fixes.into_iter().filter(|f| !refill || f.time_ms > last));
+            s.tracker = all.clone();
+            all
+        } else {
+            fixes
+        };
+        if let Some(m) = s.map.as_mut() {
+            if !merged.is_empty() {
+                m.set_track(source, merged, new_flight);
+            }
+        }
+    }
+    for (source, fix) in pending {
+        apply_fix(&mut s, id, &source, fix);
+    }
+    dispatch.dispatch(Action::Shown(id));
+    dispatch.dispatch(Action::Events(events));
+    publish(&s, &dispatch);
+}
+
+/// Draws one live fix of the shown flight (newer than what is drawn).
+fn apply_fix(s: &mut Shared, flight_id: i64, source: &str, fix: Fix) {
+    if s.flight_id != Some(flight_id) {
+        return;
+    }
+    if source == "tracker" {
+        if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
+            return;
+        }
+        s.tracker.push(fix.clone());
+    }
+    if let Some(m) = s.map.as_mut() {
+        m.push(source, fix);
+    }
+}
+
+fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>) {
+    match msg {
+        LiveMessage::Fix {
+            flight_id,
+            source,
+            fix,
+        } => {
+            let reload = {
+                let mut s = shared.borrow_mut();
+                if s.loading {
+                    s.pending.push((source, fix));
+                    false
+                } else if s.flight_id == Some(flight_id) {
+                    apply_fix(&mut s, flight_id, &source, fix);
+                    if source == "tracker" {
+                        publish(&s, dispatch);
+                    }
+                    false
+                } else if s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id) {
+                    s.loading = true;
+                    s.pending.push((source, fix));
+                    true
+                } else {
+                    false
+                }
+            };
+            if reload {
+                wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+            }
+        }
+        LiveMessage::Status { flight_id, status } => {
+            if shared.borrow().flight_id == Some(flight_id) {
+                dispatch.dispatch(Action::Status(status));
+            }
+        }
+        LiveMessage::Prediction {
+            flight_id,
+            prediction,
+        } => {
+            if shared.borrow().flight_id == Some(flight_id) {
+                if let Some(m) = shared.borrow().map.as_ref() {
+                    m.set_live_prediction(&prediction);
+                }
+                dispatch.dispatch(Action::Prediction(prediction));
+            }
+        }
+        LiveMessage::Link { health } => dispatch.dispatch(Action::Link(health)),
+        LiveMessage::Event { event } => dispatch.dispatch(Action::Event(event)),
+        LiveMessage::Job { job } => {
+            if job.kind == "montecarlo" && job.state == "done" {
+                if let (Some(r), Some(m)) = (&job.result, shared.borrow().map.as_ref()) {
+                    m.set_scatter(&crate::charts::scatter_points(r));
+                }
+            }
+            dispatch.dispatch(Action::Job(job));
+        }
+    }
+}
+
+fn now_ms() -> i64 {
+    js_sys::Date::now() as i64
+}
+
+/// The session token, asking for it once (a browser prompt) when there is none.
+pub fn ensure_token(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Option<String> {
+    if let Some(t) = &ui.token {
+        return Some(t.clone());
+    }
+    let entered = web_sys::window()
+        .and_then(|w| {
+            w.prompt_with_message("Server access token (printed by homeward at start)")
+                .ok()
+        })
+        .flatten()
+        .map(|t| t.trim().to_string())
+        .filter(|t| !t.is_empty());
+    dispatch.dispatch(Action::Token(entered.clone()));
+    entered
+}
+
+/// After a failed mutating request: forget a rejected token so the next try asks again.
+pub fn failed(e: ApiFailure, dispatch: &UseReducerDispatcher<Ui>) -> String {
+    if matches!(e, ApiFailure::Unauthorized(_)) {
+        dispatch.dispatch(Action::Token(None));
+    }
+    e.to_string()
+}
+
+pub fn replay(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, control: ReplayControl) {
+    let (Some(id), Some(token)) = (ui.flight_id, ensure_token(ui, dispatch)) else {
+        return;
+    };
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        match api::replay(id, &control, &token).await {
+            Ok(r) => dispatch.dispatch(Action::Replay(r)),
+            Err(e) => {
+                let m = failed(e, &dispatch);
+                dispatch.dispatch(Action::Notice(format!("replay: {m}")));
+            }
+        }
+    });
+}
+
+pub fn upload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(id) = ui.flight_id else {
+        dispatch.dispatch(Action::Notice("mission: no flight to upload to".into()));
+        return;
+    };
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let waypoints = ui.plan.waypoints.clone();
+    dispatch.dispatch(Action::UploadStarted(waypoints.clone()));
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let r = api::mission(id, &MissionRequest { waypoints }, &token).await;
+        let r = r.map_err(|e| failed(e, &dispatch));
+        dispatch.dispatch(Action::UploadDone(r));
+    });
 }
 
 #[function_component(App)]
 pub fn app() -> Html {
     let map_ref = use_node_ref();
-    let status = use_reducer(Status::default);
+    let ui = use_reducer(Ui::default);
+    let shared: SharedRef = use_mut_ref(|| Shared {
+        map: None,
+        flight_id: None,
+        follow_newest: true,
+        selected: None,
+        loading: false,
+        pending: Vec::new(),
+        target: (0.0, 0.0),
+        tracker: Vec::new(),
+    })
+    .clone();
 
+    // Map (after the tile configuration), live link, clock.
     {
-        let map_ref = map_ref.clone();
-        let dispatch = status.dispatcher();
+        let (map_ref, dispatch, shared) = (map_ref.clone(), ui.dispatcher(), shared.clone());
         use_effect_with((), move |_| {
-            let el = map_ref.cast::<web_sys::HtmlElement>();
-            match el.map(|el| MapView::new(el.unchecked_ref())) {
-                Some(Ok(view)) => {
-                    let console = Rc::new(RefCell::new(Console {
-                        view,
-                        flight_id: None,
-                        loading: false,
-                        pending: Vec::new(),
-                    }));
-                    wasm_bindgen_futures::spawn_local(async move {
-                        let on_open = {
-                            let (console, dispatch) = (console.clone(), dispatch.clone());
-                            move || {
-                                dispatch.dispatch(StatusAction::Connected);
-                                wasm_bindgen_futures::spawn_local(load_latest(
-                                    console.clone(),
-                                    dispatch.clone(),
-                                ));
-                            }
-                        };
-                        let on_message = move |msg: LiveMessage| match msg {
-                            LiveMessage::Fix { flight_id, fix, .. } => {
-                                let outcome = console.borrow_mut().live_fix(flight_id, fix);
-                                match outcome {
-                                    LiveFix::Drawn(fix) => {
-                                        dispatch.dispatch(StatusAction::Fix(fix))
-                                    }
-                                    LiveFix::Held => {}
-                                    LiveFix::NeedsLoad => wasm_bindgen_futures::spawn_local(
-                                        load_latest(console.clone(), dispatch.clone()),
-                                    ),
-                                }
-                            }
-                            // Status, predictions and link health have no view yet.
-                            _ => {}
-                        };
-                        live::run(on_open, on_message).await;
-                    });
+            wasm_bindgen_futures::spawn_local(async move {
+                let config = api::config().await.unwrap_or_default();
+                let tiles = TileSource::from_config(&config);
+                let Some(el) = map_ref.cast::<web_sys::HtmlElement>() else {
+                    web_sys::console::error_1(&"map element missing".into());
+                    return;
+                };
+                let (d1, d2, d3) = (dispatch.clone(), dispatch.clone(), dispatch.clone());
+                let view = MapView::new(
+                    el.unchecked_ref(),
+                    &tiles,
+                    move |lat, lon| {
+                        d1.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                            i.target_lat_deg = lat;
+                            i.target_lon_deg = lon;
+                        })))
+                    },
+                    move |lat, lon| {
+                        d2.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                            i.launch_lat_deg = lat;
+                            i.launch_lon_deg = lon;
+                        })))
+                    },
+                );
+                match view {
+                    Ok(v) => {
+                        v.on_click(move |lat, lon| d3.dispatch(Action::MapClick(lat, lon)));
+                        shared.borrow_mut().map = Some(v);
+                        dispatch.dispatch(Action::MapReady(tiles.label().into()));
+                    }
+                    Err(e) => {
+                        web_sys::console::error_2(&"cannot create the map".into(), &e);
+                        return;
+                    }
                 }
-                Some(Err(e)) => web_sys::console::error_2(&"cannot create the map".into(), &e),
-                None => web_sys::console::error_1(&"map element missing".into()),
+                let tick = dispatch.clone();
+                let interval = gloo_interval(move || tick.dispatch(Action::Tick(now_ms())));
+                std::mem::forget(interval);
+                let on_open = {
+                    let (shared, dispatch) = (shared.clone(), dispatch.clone());
+                    move || {
+                        dispatch.dispatch(Action::Connected(true));
+                        wasm_bindgen_futures::spawn_local(load_flight(
+                            shared.clone(),
+                            dispatch.clone(),
+                        ));
+                    }
+                };
+                let on_close = {
+                    let dispatch = dispatch.clone();
+                    move || dispatch.dispatch(Action::Connected(false))
+                };
+                let on_message = move |msg: LiveMessage| on_live(msg, &shared, &dispatch);
+                live::run(on_open, on_close, on_message).await;
+            });
+        });
+    }
+
+    // Replan in the browser whenever an input changes (and once the map exists).
+    {
+        let (dispatch, shared) = (ui.dispatcher(), shared.clone());
+        let inputs = ui.inputs.clone();
+        let ready = ui.map_ready;
+        use_effect_with((inputs, ready), move |(inputs, ready)| {
+            let t0 = js_sys::Date::now();
+            let view = plan::compute(inputs);
+            let ms = js_sys::Date::now() - t0;
+            let mut s = shared.borrow_mut();
+            s.target = (inputs.target_lat_deg, inputs.target_lon_deg);
+            if *ready {
+                if let Some(m) = s.map.as_mut() {
+                    m.set_plan(&view, (inputs.launch_lat_deg, inputs.launch_lon_deg));
+                }
+            }
+            dispatch.dispatch(Action::Planned(Rc::new(view), ms));
+        });
+    }
+
+    // Corridor slider and layer toggles.
+    {
+        let shared = shared.clone();
+        let alt = ui
+            .corridor
+            .and_then(|i| ui.plan.corridor_alts_m.get(i).copied());
+        use_effect_with((alt.map(f64::to_bits), ui.map_ready), move |_| {
+            if let Some(m) = shared.borrow_mut().map.as_mut() {
+                m.set_corridor_alt(alt);
+            }
+        });
+    }
+    {
+        let shared = shared.clone();
+        use_effect_with((ui.visible.clone(), ui.map_ready), move |(visible, _)| {
+            if let Some(m) = shared.borrow().map.as_ref() {
+                for (id, v) in visible {
+                    m.set_visible(*id, *v);
+                }
             }
         });
     }
 
-    let last = status.last.as_ref();
+    let dispatch = ui.dispatcher();
+    let select = {
+        let (dispatch, shared) = (dispatch.clone(), shared.clone());
+        Callback::from(move |id: Option<i64>| {
+            {
+                let mut s = shared.borrow_mut();
+                s.follow_newest = id.is_none();
+                s.selected = id;
+            }
+            match id {
+                Some(id) => dispatch.dispatch(Action::Select(id)),
+                None => dispatch.dispatch(Action::FollowNewest),
+            }
+            wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+        })
+    };
+
+    let fit_plan = {
+        let shared = shared.clone();
+        Callback::from(move |_: MouseEvent| {
+            if let Some(m) = shared.borrow().map.as_ref() {
+                m.fit_plan();
+            }
+        })
+    };
+
+    let last = ui.last.as_ref();
     html! {
         <>
             <div id="map" ref={map_ref}></div>
             <div id="status" class="panel"
-                data-fixes={status.fixes.to_string()}
+                data-fixes={ui.fixes.to_string()}
                 data-lat={last.map(|f| format!("{:.6}", f.lat_deg)).unwrap_or_default()}
-                data-lon={last.map(|f| format!("{:.6}", f.lon_deg)).unwrap_or_default()}>
-                <b>{"Homeward"}</b>
-                <div>{ match status.flight_id { Some(id) => format!("flight {id}"), None => "no flight yet".into() } }</div>
-                <div>{ format!("{} fixes", status.fixes) }</div>
-                <div>{ last.and_then(|f| f.alt_m).map(|a| format!("alt {a:.0} m")).unwrap_or_default() }</div>
-                <div class={if status.connected { "link ok" } else { "link down" }}>
-                    { if status.connected { "live" } else { "connecting…" } }
+                data-lon={last.map(|f| format!("{:.6}", f.lon_deg)).unwrap_or_default()}
+                data-units={ui.units.name()}
+                data-map-ready={ui.map_ready.to_string()}>
+                <div class="header">
+                    <b>{"Homeward"}</b>
+                    <span class={if ui.connected { "link ok" } else { "link down" }}>
+                        { if ui.connected { "live" } else { "connecting…" } }
+                    </span>
+                    <button id="units" onclick={ { let d = dispatch.clone(); move |_| d.dispatch(Action::ToggleUnits) } }>
+                        { match ui.units { Units::Metric => "metric → imperial", Units::Imperial => "imperial → metric" } }
+                    </button>
                 </div>
+                <div>{ match ui.flight_id { Some(id) => format!("flight {id}"), None => "no flight yet".into() } }</div>
+                <div>{ format!("{} fixes", ui.fixes) }</div>
+                if !ui.notice.is_empty() { <div class="notice">{ &ui.notice }</div> }
+                { panels::flight::view(&ui) }
+            </div>
+            <div id="side" class="panel">
+                { panels::layers::view(&ui, &dispatch) }
+                { panels::planning::view(&ui, &dispatch, &fit_plan) }
+                { panels::flights::view(&ui, &dispatch, &select) }
+                { panels::mission::view(&ui, &dispatch) }
             </div>
         </>
     }
+}
+
+/// Calls `f` every second (the link-age clock); lives as long as the page.
+fn gloo_interval(f: impl Fn() + 'static) -> wasm_bindgen::closure::Closure<dyn Fn()> {
+    let c = wasm_bindgen::closure::Closure::<dyn Fn()>::new(f);
+    if let Some(w) = web_sys::window() {
+        let _ = w.set_interval_with_callback_and_timeout_and_arguments_0(
+            c.as_ref().unchecked_ref(),
+            1000,
+        );
+    }
+    c
 }

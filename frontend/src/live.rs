@@ -18,8 +18,8 @@ fn live_url() -> String {
 }
 
 /// Runs forever: connects, calls `on_open` (to refill what was missed), then `on_message`
-/// per message; reconnects after a second when the socket closes.
-pub async fn run(on_open: impl Fn(), on_message: impl Fn(LiveMessage)) {
+/// per message; calls `on_close` and reconnects after a second when the socket closes.
+pub async fn run(on_open: impl Fn(), on_close: impl Fn(), on_message: impl Fn(LiveMessage)) {
     loop {
         if let Ok(ws) = WebSocket::open(&live_url()) {
             on_open();
@@ -34,6 +34,7 @@ pub async fn run(on_open: impl Fn(), on_message: impl Fn(LiveMessage)) {
                     }
                 }
             }
+            on_close();
         }
         gloo_timers_sleep(RECONNECT_MS).await;
     }

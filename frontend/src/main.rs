@@ -2,9 +2,18 @@
 
 mod api;
 mod app;
+mod charts;
+mod decimate;
 mod grid;
 mod live;
 mod map_view;
+mod panels;
+mod plan;
+mod replay_marks;
+mod session;
+mod telemetry;
+mod tiles;
+mod units;
 
 fn main() {
     yew::Renderer::<app::App>::new().render();

@@ -69,7 +69,7 @@ async fn console_map_follows_the_tracker_live() {
         move || async move {
             let v = browser
                 .js("const s = document.getElementById('status'); \
-                     const m = document.querySelector('.leaflet-marker-icon'); \
+                     const m = document.querySelector('.hw-position-tracker'); \
                      return {fixes: +s.dataset.fixes, lon: +s.dataset.lon, \
                              marker: m ? new DOMMatrix(getComputedStyle(m).transform).m41 : null};")
                 .await;
@@ -101,7 +101,7 @@ async fn console_map_follows_the_tracker_live() {
         "marker moved east by {moved_px} px"
     );
     let d = browser
-        .js("return document.querySelector('path.leaflet-interactive').getAttribute('d');")
+        .js("return document.querySelector('path.hw-track-tracker').getAttribute('d');")
         .await;
     let d = d.as_str().unwrap_or_default();
     // An SVG polyline through 8 points: one move-to and 7 line-to commands (Leaflet may merge

@@ -1,0 +1,130 @@
+//! Flights (live and past), replay controls with a seek bar marked with the flight's
+//! events, and the export links.
+
+use homeward_wire::ReplayControl;
+use yew::prelude::*;
+
+use crate::api::export_url;
+use crate::app::{replay, Action, Ui};
+use crate::replay_marks::{marks, seek_position_ms};
+use crate::units;
+
+/// Replay speeds offered, × real time.
+const SPEEDS: [f64; 5] = [1.0, 5.0, 10.0, 50.0, 100.0];
+
+fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let r = ui.replay.as_ref();
+    let duration = r.map_or(0, |r| r.duration_ms);
+    // Position: what the server said, or how far the shown track has got.
+    let position = match (r, ui.last.as_ref(), ui.first_fix_ms) {
+        (Some(r), Some(l), Some(f)) if r.playing => (l.time_ms - f).max(r.position_ms),
+        (Some(r), _, _) => r.position_ms,
+        _ => 0,
+    };
+    let start = ui.first_fix_ms.unwrap_or(0);
+    let m = marks(&ui.events, start, duration);
+    let play = {
+        let (ui, d) = (ui.clone(), dispatch.clone());
+        move |_| {
+            replay(
+                &ui,
+                &d,
+                ReplayControl::Play {
+                    speed: ui.replay_speed,
+                },
+            )
+        }
+    };
+    let pause = {
+        let (ui, d) = (ui.clone(), dispatch.clone());
+        move |_| replay(&ui, &d, ReplayControl::Pause)
+    };
+    let stop = {
+        let (ui, d) = (ui.clone(), dispatch.clone());
+        move |_| replay(&ui, &d, ReplayControl::Stop)
+    };
+    let on_speed = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let v = e
+                .target_unchecked_into::<web_sys::HtmlSelectElement>()
+                .value();
+            if let Ok(v) = v.parse() {
+                d.dispatch(Action::ReplaySpeed(v));
+            }
+        })
+    };
+    let on_seek = {
+        let (ui, d) = (ui.clone(), dispatch.clone());
+        Callback::from(move |e: MouseEvent| {
+            let el = e.target_unchecked_into::<web_sys::HtmlElement>();
+            let rect = el.get_bounding_client_rect();
+            if rect.width() > 0.0 {
+                let f = (e.client_x() as f64 - rect.left()) / rect.width();
+                let position_ms = seek_position_ms(f, duration);
+                replay(&ui, &d, ReplayControl::Seek { position_ms });
+            }
+        })
+    };
+    let fraction = if duration > 0 {
+        (position as f64 / duration as f64).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    html! {
+        <div id="replay" class="replay">
+            <button id="replay-play" onclick={play}>{"▶ play"}</button>
+            <button id="replay-pause" onclick={pause}>{"❚❚"}</button>
+            <button id="replay-stop" onclick={stop}>{"■"}</button>
+            <select id="replay-speed" onchange={on_speed}>
+                { for SPEEDS.iter().map(|s| html! {
+                    <option value={s.to_string()} selected={*s == ui.replay_speed}>{ format!("{s}×") }</option>
+                }) }
+            </select>
+            <div id="seek" class="seek" onclick={on_seek} title="click to seek">
+                <div class="seek-fill" style={format!("width:{:.1}%", fraction * 100.0)}></div>
+                { for m.iter().map(|k| html! {
+                    <div class={classes!("seek-mark", k.kind.clone())} style={format!("left:{:.1}%", k.fraction * 100.0)}
+                        title={k.label.clone()}></div>
+                }) }
+            </div>
+            <div class="seek-time">{ format!("{} / {}", units::duration(position), units::duration(duration)) }</div>
+        </div>
+    }
+}
+
+pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, select: &Callback<Option<i64>>) -> Html {
+    let newest = {
+        let s = select.clone();
+        move |_| s.emit(None)
+    };
+    html! {
+        <details id="flights" open=true>
+            <summary>{"Flights"}</summary>
+            <label><input type="checkbox" id="follow-newest" checked={ui.follow_newest} onchange={newest} />
+                {"follow the newest (live)"}</label>
+            <ul class="flight-list">
+                { for ui.flights.iter().rev().map(|f| {
+                    let s = select.clone();
+                    let id = f.id;
+                    let current = ui.flight_id == Some(f.id);
+                    html! {
+                        <li class={classes!("flight", current.then_some("current"))} data-flight={f.id.to_string()}
+                            onclick={move |_| s.emit(Some(id))}>
+                            { format!("#{} {} ({} fixes)", f.id, f.name, f.fix_count) }
+                        </li>
+                    }
+                }) }
+            </ul>
+            if let Some(id) = ui.flight_id {
+                { replay_controls(ui, dispatch) }
+                <div class="exports">
+                    {"Export: "}
+                    { for ["gpx", "kml", "csv", "geojson"].iter().map(|f| html! {
+                        <a class="export" href={export_url(id, f)} download="">{ f.to_uppercase() }</a>
+                    }) }
+                </div>
+            }
+        </details>
+    }
+}

@@ -1,0 +1,56 @@
+//! Layer toggles with the legend swatches, and the corridor altitude slider.
+
+use yew::prelude::*;
+
+use crate::app::{Action, Ui};
+use crate::map_view::LEGEND;
+use crate::units;
+
+pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let alts = &ui.plan.corridor_alts_m;
+    let slider_max = alts.len();
+    // Slider position 0 shows every corridor; k shows the k-th (highest first).
+    let pos = ui.corridor.map_or(0, |i| i + 1);
+    let on_slide = {
+        let d = dispatch.clone();
+        Callback::from(move |e: InputEvent| {
+            let v: usize = e
+                .target_unchecked_into::<web_sys::HtmlInputElement>()
+                .value()
+                .parse()
+                .unwrap_or(0);
+            d.dispatch(Action::Corridor(v.checked_sub(1)));
+        })
+    };
+    let shown = match ui.corridor.and_then(|i| alts.get(i)) {
+        Some(a) => format!("corridor at {}", units::altitude(*a, ui.units)),
+        None => format!("all {} corridor altitudes", alts.len()),
+    };
+    html! {
+        <details id="layers" open=true>
+            <summary>{"Layers"}</summary>
+            <ul class="legend">
+            { for LEGEND.iter().map(|(id, label, colour)| {
+                let on = ui.visible.iter().any(|(i, v)| i == id && *v);
+                let d = dispatch.clone();
+                let id = *id;
+                html! {
+                    <li>
+                        <label>
+                            <input type="checkbox" class="layer-toggle" data-layer={format!("{id:?}")}
+                                checked={on} onchange={move |_| d.dispatch(Action::Toggle(id))} />
+                            <span class="swatch" style={format!("background:{colour}")}></span>
+                            { *label }
+                        </label>
+                    </li>
+                }
+            }) }
+            </ul>
+            <label class="slider">
+                <input id="corridor-alt" type="range" min="0" max={slider_max.to_string()}
+                    value={pos.to_string()} oninput={on_slide} />
+                <span id="corridor-label">{ shown }</span>
+            </label>
+        </details>
+    }
+}

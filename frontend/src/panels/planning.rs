@@ -1,0 +1,281 @@
+//! The planning panel: every prediction input, editable, in the chosen units; the wind
+//! source as editable text or an uploaded file; what a map click sets; the plan summary.
+
+use std::rc::Rc;
+
+use homeward_planner::scenario::WindFormat;
+use yew::prelude::*;
+
+use crate::app::{Action, ClickMode, Ui};
+use crate::plan::{self, PlanInputs};
+use crate::units::{self, Units, MPS_PER_MPH, M_PER_FT};
+
+/// How a field's SI value is shown.
+#[derive(Clone, Copy)]
+enum Kind {
+    Deg,
+    /// Altitudes and short distances: m or ft.
+    Length,
+    /// Horizontal speeds: m/s or mph.
+    Speed,
+    /// Vertical speeds: m/s or ft/s.
+    Rate,
+    Plain(&'static str),
+}
+
+fn factor(kind: Kind, u: Units) -> (f64, &'static str) {
+    match (kind, u) {
+        (Kind::Deg, _) => (1.0, "°"),
+        (Kind::Length, Units::Metric) => (1.0, "m"),
+        (Kind::Length, Units::Imperial) => (M_PER_FT, "ft"),
+        (Kind::Speed, Units::Metric) => (1.0, "m/s"),
+        (Kind::Speed, Units::Imperial) => (MPS_PER_MPH, "mph"),
+        (Kind::Rate, Units::Metric) => (1.0, "m/s"),
+        (Kind::Rate, Units::Imperial) => (M_PER_FT, "ft/s"),
+        (Kind::Plain(unit), _) => (1.0, unit),
+    }
+}
+
+type Setter = fn(&mut PlanInputs, f64);
+
+fn field(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    id: &'static str,
+    label: &'static str,
+    value: f64,
+    kind: Kind,
+    set: Setter,
+) -> Html {
+    let (per_unit, unit) = factor(kind, ui.units);
+    let decimals = match kind {
+        Kind::Deg => 5,
+        Kind::Plain(_) => 4,
+        _ => 2,
+    };
+    let shown = format!("{:.*}", decimals, value / per_unit);
+    let d = dispatch.clone();
+    let onchange = Callback::from(move |e: Event| {
+        let text = e
+            .target_unchecked_into::<web_sys::HtmlInputElement>()
+            .value();
+        if let Ok(v) = text.trim().parse::<f64>() {
+            let si = v * per_unit;
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| set(i, si))));
+        }
+    });
+    html! {
+        <label class="field">
+            <span>{ label }</span>
+            <input id={id} type="text" inputmode="decimal" value={shown} {onchange} />
+            <span class="unit">{ unit }</span>
+        </label>
+    }
+}
+
+fn launch_time(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let iso: String = js_sys::Date::new(&(ui.inputs.launch_time_ms as f64).into())
+        .to_iso_string()
+        .into();
+    let shown: String = iso.chars().take(16).collect();
+    let d = dispatch.clone();
+    let onchange = Callback::from(move |e: Event| {
+        let text = e
+            .target_unchecked_into::<web_sys::HtmlInputElement>()
+            .value();
+        let ms = js_sys::Date::parse(&format!("{text}:00Z"));
+        if ms.is_finite() {
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                i.launch_time_ms = ms as i64
+            })));
+        }
+    });
+    html! {
+        <label class="field">
+            <span>{"Launch time"}</span>
+            <input id="launch-time" type="datetime-local" value={shown} {onchange} />
+            <span class="unit">{"UTC"}</span>
+        </label>
+    }
+}
+
+fn format_name(f: WindFormat) -> &'static str {
+    match f {
+        WindFormat::Table => "table",
+        WindFormat::Wyoming => "wyoming",
+        WindFormat::Csv => "csv",
+        WindFormat::Nmea => "nmea",
+        WindFormat::Gfs => "gfs",
+    }
+}
+
+fn wind_source(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let on_format = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let v = e
+                .target_unchecked_into::<web_sys::HtmlSelectElement>()
+                .value();
+            if let Some(f) = plan::wind_format(&v) {
+                d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                    i.wind_format = f
+                })));
+            }
+        })
+    };
+    let on_text = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let v = e
+                .target_unchecked_into::<web_sys::HtmlTextAreaElement>()
+                .value();
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                i.wind_text = v.clone()
+            })));
+        })
+    };
+    let on_file = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let input = e.target_unchecked_into::<web_sys::HtmlInputElement>();
+            let Some(file) = input.files().and_then(|f| f.get(0)) else {
+                return;
+            };
+            let format = plan::wind_format_for_file(&file.name());
+            let d = d.clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                let text = wasm_bindgen_futures::JsFuture::from(file.text()).await;
+                match text.ok().and_then(|t| t.as_string()) {
+                    Some(t) => d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                        i.wind_format = format;
+                        i.wind_text = t.clone();
+                    }))),
+                    None => d.dispatch(Action::Notice("cannot read the wind file".into())),
+                }
+            });
+        })
+    };
+    let current = format_name(ui.inputs.wind_format);
+    html! {
+        <fieldset>
+            <legend>{"Wind source"}</legend>
+            <select id="wind-format" onchange={on_format}>
+                { for ["table", "wyoming", "csv", "nmea"].iter().map(|f| html! {
+                    <option value={*f} selected={*f == current}>{ *f }</option>
+                }) }
+            </select>
+            <input id="wind-file" type="file" onchange={on_file} title="sounding, CSV or flight log" />
+            <textarea id="wind-text" rows="6" spellcheck="false" onchange={on_text}
+                value={ui.inputs.wind_text.clone()} />
+        </fieldset>
+    }
+}
+
+fn click_mode(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let radio = |mode: ClickMode, label: &'static str, id: &'static str| {
+        let d = dispatch.clone();
+        html! {
+            <label><input type="radio" name="click" id={id} checked={ui.click == mode}
+                onchange={move |_| d.dispatch(Action::SetClick(mode))} />{ label }</label>
+        }
+    };
+    html! {
+        <div class="click-mode">
+            {"Map click sets: "}
+            { radio(ClickMode::Target, "target", "click-target") }
+            { radio(ClickMode::Launch, "launch", "click-launch") }
+            { radio(ClickMode::Nothing, "nothing", "click-nothing") }
+        </div>
+    }
+}
+
+fn summary(ui: &Ui) -> Html {
+    let p = &ui.plan;
+    let u = ui.units;
+    let count = |kind: &str| p.regions.iter().filter(|r| r.kind == kind).count();
+    html! {
+        <div id="plan-summary" class="summary"
+            data-landing-regions={count("landing").to_string()}
+            data-corridors={count("corridor").to_string()}
+            data-waypoints={p.waypoints.len().to_string()}
+            data-compute-ms={format!("{:.1}", ui.plan_ms)}>
+            <div>{ format!("replanned in the browser in {:.0} ms", ui.plan_ms) }</div>
+            if let Some(b) = p.burst { <div>{ format!("burst {} at {:.4}, {:.4}", units::altitude(b.2, u), b.0, b.1) }</div> }
+            if let Some(a) = p.deploy_alt_m { <div id="plan-deploy">{ format!("deploy at {}", units::altitude(a, u)) }</div> }
+            <div>{ format!("{} waypoints, {} corridor polygons", p.waypoints.len(), count("corridor")) }</div>
+            if let Some(m) = p.guided_miss_m { <div>{ format!("guided miss {}", units::distance(m, u)) }</div> }
+            if let (Some(l), Some(d)) = (p.unguided_landing, p.deployment) {
+                <div>{ format!("parachute would land {} from deployment",
+                    units::distance(homeward_planner::geo::ground_distance_m(d.0, d.1, l.0, l.1), u)) }</div>
+            }
+            if let Some(e) = &p.error { <div class="error" id="plan-error">{ e }</div> }
+        </div>
+    }
+}
+
+pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, fit_plan: &Callback<MouseEvent>) -> Html {
+    let i = &ui.inputs;
+    let f = |id, label, value, kind, set: Setter| field(ui, dispatch, id, label, value, kind, set);
+    let deploy = i.deploy_alt_m.unwrap_or(f64::NAN);
+    let on_auto = {
+        let d = dispatch.clone();
+        let shown = ui.plan.deploy_alt_m;
+        Callback::from(move |e: Event| {
+            let auto = e
+                .target_unchecked_into::<web_sys::HtmlInputElement>()
+                .checked();
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                i.deploy_alt_m = if auto { None } else { shown.or(Some(3000.0)) };
+            })));
+        })
+    };
+    html! {
+        <details id="planning" open=true>
+            <summary>{"Planning"}</summary>
+            { click_mode(ui, dispatch) }
+            <button id="fit-plan" onclick={fit_plan.clone()}>{"Show the whole plan"}</button>
+            { summary(ui) }
+            <fieldset><legend>{"Launch"}</legend>
+                { f("launch-lat", "Latitude", i.launch_lat_deg, Kind::Deg, |i, v| i.launch_lat_deg = v) }
+                { f("launch-lon", "Longitude", i.launch_lon_deg, Kind::Deg, |i, v| i.launch_lon_deg = v) }
+                { f("launch-alt", "Altitude", i.launch_alt_m, Kind::Length, |i, v| i.launch_alt_m = v) }
+                { launch_time(ui, dispatch) }
+            </fieldset>
+            <fieldset><legend>{"Ascent"}</legend>
+                { f("ascent-rate", "Ascent rate", i.ascent_rate_mps, Kind::Rate, |i, v| i.ascent_rate_mps = v) }
+                { f("burst-alt", "Burst altitude", i.burst_alt_m, Kind::Length, |i, v| i.burst_alt_m = v) }
+            </fieldset>
+            <fieldset><legend>{"Free fall"}</legend>
+                { f("mass", "Mass", i.mass_kg, Kind::Plain("kg"), |i, v| i.mass_kg = v) }
+                { f("cd", "Drag coefficient", i.drag_coefficient, Kind::Plain(""), |i, v| i.drag_coefficient = v) }
+                { f("area", "Area", i.area_m2, Kind::Plain("m²"), |i, v| i.area_m2 = v) }
+            </fieldset>
+            <fieldset><legend>{"Parafoil (sea level)"}</legend>
+                { f("airspeed", "Airspeed", i.airspeed_mps, Kind::Speed, |i, v| i.airspeed_mps = v) }
+                { f("sink", "Sink rate", i.sink_mps, Kind::Rate, |i, v| i.sink_mps = v) }
+                <label class="field"><span>{"Automatic deployment"}</span>
+                    <input id="deploy-auto" type="checkbox" checked={i.deploy_alt_m.is_none()} onchange={on_auto} /></label>
+                if i.deploy_alt_m.is_some() {
+                    { f("deploy-alt", "Deployment altitude", deploy, Kind::Length, |i, v| i.deploy_alt_m = Some(v)) }
+                }
+                { f("capture", "Capture radius", i.capture_radius_m, Kind::Length, |i, v| i.capture_radius_m = v) }
+                { f("final-agl", "Final approach above target", i.final_approach_agl_m, Kind::Length, |i, v| i.final_approach_agl_m = v) }
+                { f("parachute-rate", "Parachute rate (comparison)", i.parachute_rate_mps, Kind::Rate, |i, v| i.parachute_rate_mps = v) }
+            </fieldset>
+            <fieldset><legend>{"Target"}</legend>
+                { f("target-lat", "Latitude", i.target_lat_deg, Kind::Deg, |i, v| i.target_lat_deg = v) }
+                { f("target-lon", "Longitude", i.target_lon_deg, Kind::Deg, |i, v| i.target_lon_deg = v) }
+                { f("target-alt", "Ground altitude", i.target_alt_m, Kind::Length, |i, v| i.target_alt_m = v) }
+            </fieldset>
+            <fieldset><legend>{"Uncertainty"}</legend>
+                { f("u-wind-speed", "Wind speed ±", i.uncertainty.wind_speed_mps, Kind::Speed, |i, v| i.uncertainty.wind_speed_mps = v) }
+                { f("u-wind-dir", "Wind direction ±", i.uncertainty.wind_direction_deg, Kind::Deg, |i, v| i.uncertainty.wind_direction_deg = v) }
+                { f("u-start", "Start point ±", i.uncertainty.start_m, Kind::Length, |i, v| i.uncertainty.start_m = v) }
+                { f("u-airspeed", "Airspeed shortfall", i.uncertainty.airspeed_shortfall_mps, Kind::Speed, |i, v| i.uncertainty.airspeed_shortfall_mps = v) }
+                { f("u-margin", "Safety margin", i.uncertainty.margin_m, Kind::Length, |i, v| i.uncertainty.margin_m = v) }
+                { f("stage", "Stage height", i.stage_m, Kind::Length, |i, v| i.stage_m = v.max(10.0)) }
+            </fieldset>
+            { wind_source(ui, dispatch) }
+        </details>
+    }
+}

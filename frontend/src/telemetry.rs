@@ -1,0 +1,175 @@
+//! What the flight panel shows, derived from the stored fixes: rates over a short window
+//! (single-fix differences are too noisy), the descent rate normalised to sea level, and
+//! the distance and bearing to the target.
+
+use homeward_planner::canopy::density_speed_factor;
+use homeward_planner::geo::{bearing_deg, ground_distance_m};
+use homeward_wire::Fix;
+
+/// Window over which vertical rate and ground speed are averaged, ms.
+pub const RATE_WINDOW_MS: i64 = 10_000;
+
+/// The latest state of the flight, in SI units.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FlightState {
+    pub alt_m: Option<f64>,
+    /// Up positive.
+    pub vertical_rate_mps: Option<f64>,
+    /// Descent rate (positive down) a canopy would have at sea level: the rate divided by
+    /// √(ρ0/ρ), so one number can be compared with the canopy's rating all the way down.
+    pub sea_level_descent_rate_mps: Option<f64>,
+    pub ground_speed_mps: Option<f64>,
+    pub course_deg: Option<f64>,
+    /// Guessed from the altitude history when the autopilot does not report one.
+    pub phase: &'static str,
+    pub distance_to_target_m: Option<f64>,
+    pub bearing_to_target_deg: Option<f64>,
+}
+
+/// The fix at least `RATE_WINDOW_MS` before the last, or the first one.
+fn window_start(fixes: &[Fix]) -> Option<&Fix> {
+    let last = fixes.last()?;
+    fixes
+        .iter()
+        .rev()
+        .find(|f| last.time_ms - f.time_ms >= RATE_WINDOW_MS)
+        .or(fixes.first())
+}
+
+/// Phase from the vertical rate: a balloon rises at ~5 m/s, anything under ±1 m/s is on
+/// the ground (before or after), a fall faster than 15 m/s is free fall.
+pub fn phase_from_rate(vertical_rate_mps: f64, ever_rose: bool) -> &'static str {
+    if vertical_rate_mps > 1.0 {
+        "ascent"
+    } else if vertical_rate_mps < -15.0 {
+        "free fall"
+    } else if vertical_rate_mps < -1.0 {
+        "descent"
+    } else if ever_rose {
+        "landed"
+    } else {
+        "prelaunch"
+    }
+}
+
+/// The panel's numbers from the fixes so far (oldest first) and the target, if any.
+pub fn flight_state(fixes: &[Fix], target: Option<(f64, f64)>) -> FlightState {
+    let Some(last) = fixes.last() else {
+        return FlightState {
+            phase: "no fix",
+            ..FlightState::default()
+        };
+    };
+    let start = window_start(fixes).unwrap_or(last);
+    let dt_s = (last.time_ms - start.time_ms) as f64 / 1000.0;
+    let vertical_rate_mps = match (last.alt_m, start.alt_m) {
+        (Some(a), Some(b)) if dt_s > 0.0 => Some((a - b) / dt_s),
+        _ => None,
+    };
+    // Normalised at the window's mean altitude, where the averaged rate applies.
+    let sea_level_descent_rate_mps = match (vertical_rate_mps, last.alt_m, start.alt_m) {
+        (Some(v), Some(a), Some(b)) if v < 0.0 => Some(-v / density_speed_factor(0.5 * (a + b))),
+        _ => None,
+    };
+    let moved_m = ground_distance_m(start.lat_deg, start.lon_deg, last.lat_deg, last.lon_deg);
+    let ground_speed_mps = last.speed_mps.or((dt_s > 0.0).then(|| moved_m / dt_s));
+    let course_deg = last.course_deg.or((moved_m > 1.0)
+        .then(|| bearing_deg(start.lat_deg, start.lon_deg, last.lat_deg, last.lon_deg)));
+    let first_alt = fixes.iter().find_map(|f| f.alt_m);
+    let max_alt = fixes
+        .iter()
+        .filter_map(|f| f.alt_m)
+        .fold(f64::MIN, f64::max);
+    let ever_rose = first_alt.is_some_and(|a| max_alt - a > 100.0);
+    FlightState {
+        alt_m: last.alt_m,
+        vertical_rate_mps,
+        sea_level_descent_rate_mps,
+        ground_speed_mps,
+        course_deg,
+        phase: vertical_rate_mps.map_or("no rate yet", |v| phase_from_rate(v, ever_rose)),
+        distance_to_target_m: target
+            .map(|(lat, lon)| ground_distance_m(last.lat_deg, last.lon_deg, lat, lon)),
+        bearing_to_target_deg: target
+            .map(|(lat, lon)| bearing_deg(last.lat_deg, last.lon_deg, lat, lon)),
+    }
+}
+
+/// Age of the last received byte, seconds, as the link panel shows it.
+pub fn age_s(now_ms: i64, last_rx_ms: Option<i64>) -> Option<f64> {
+    last_rx_ms.map(|t| ((now_ms - t) as f64 / 1000.0).max(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fix(t_s: i64, lat: f64, lon: f64, alt: f64) -> Fix {
+        Fix {
+            time_ms: t_s * 1000,
+            lat_deg: lat,
+            lon_deg: lon,
+            alt_m: Some(alt),
+            course_deg: None,
+            speed_mps: None,
+        }
+    }
+
+    #[test]
+    fn a_balloon_rising_50_m_in_10_s_climbs_at_5_m_s() {
+        let fixes: Vec<Fix> = (0..=20)
+            .map(|t| fix(t, 39.6, -104.0, 1600.0 + 5.0 * t as f64))
+            .collect();
+        let s = flight_state(&fixes, None);
+        assert!((s.vertical_rate_mps.unwrap() - 5.0).abs() < 1e-9);
+        assert_eq!(s.phase, "ascent");
+        assert_eq!(s.sea_level_descent_rate_mps, None);
+    }
+
+    #[test]
+    fn a_descent_at_sea_level_keeps_its_rate_when_normalised() {
+        let fixes: Vec<Fix> = (0..=10)
+            .map(|t| fix(t, 39.6, -104.0, 50.0 - 5.0 * t as f64))
+            .collect();
+        let s = flight_state(&fixes, None);
+        assert!((s.sea_level_descent_rate_mps.unwrap() - 5.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_descent_at_10_km_normalises_to_the_slower_sea_level_rate() {
+        // At 10 km √(ρ0/ρ) = 1.721: 17.21 m/s there is 10 m/s at sea level.
+        let fixes = vec![
+            fix(0, 39.6, -104.0, 10_086.05),
+            fix(10, 39.6, -104.0, 9_913.95),
+        ];
+        let s = flight_state(&fixes, None);
+        assert!((s.sea_level_descent_rate_mps.unwrap() - 10.0).abs() < 0.02);
+        assert_eq!(s.phase, "free fall");
+    }
+
+    #[test]
+    fn speed_and_course_come_from_positions_when_the_receiver_gives_none() {
+        // 0.01° of latitude north in 100 s: 1111.95 m, 11.12 m/s, course 000.
+        let fixes = vec![
+            fix(0, 39.60, -104.0, 1600.0),
+            fix(100, 39.61, -104.0, 1600.0),
+        ];
+        let s = flight_state(&fixes, None);
+        assert!((s.ground_speed_mps.unwrap() - 11.1195).abs() < 1e-3);
+        assert!(s.course_deg.unwrap().abs() < 1e-6);
+    }
+
+    #[test]
+    fn distance_and_bearing_point_from_the_payload_to_the_target() {
+        let fixes = vec![fix(0, 0.0, 0.0, 100.0)];
+        let s = flight_state(&fixes, Some((0.0, 1.0)));
+        assert!((s.bearing_to_target_deg.unwrap() - 90.0).abs() < 1e-9);
+        assert!((s.distance_to_target_m.unwrap() - 111_195.08).abs() < 1.0);
+    }
+
+    #[test]
+    fn back_on_the_ground_after_a_climb_is_landed_not_prelaunch() {
+        assert_eq!(phase_from_rate(0.0, true), "landed");
+        assert_eq!(phase_from_rate(0.0, false), "prelaunch");
+    }
+}

@@ -1,0 +1,162 @@
+//! Display formatting in the user's unit system. Values arrive in SI; only these
+//! functions convert, so the metric/imperial switch changes every panel at once.
+
+/// Feet in a metre's terms (international foot).
+pub const M_PER_FT: f64 = 0.3048;
+/// Statute mile, m.
+pub const M_PER_MI: f64 = 1609.344;
+/// Miles per hour, m/s.
+pub const MPS_PER_MPH: f64 = 0.44704;
+
+/// The unit system chosen in the header.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Units {
+    #[default]
+    Metric,
+    Imperial,
+}
+
+impl Units {
+    pub fn toggled(self) -> Self {
+        match self {
+            Units::Metric => Units::Imperial,
+            Units::Imperial => Units::Metric,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Units::Metric => "metric",
+            Units::Imperial => "imperial",
+        }
+    }
+
+    /// Altitude unit label: what chart axes show.
+    pub fn alt_unit(self) -> &'static str {
+        match self {
+            Units::Metric => "m",
+            Units::Imperial => "ft",
+        }
+    }
+
+    /// Horizontal speed unit label.
+    pub fn speed_unit(self) -> &'static str {
+        match self {
+            Units::Metric => "m/s",
+            Units::Imperial => "mph",
+        }
+    }
+
+    /// An altitude in the display unit (a number, for charts).
+    pub fn alt_value(self, alt_m: f64) -> f64 {
+        match self {
+            Units::Metric => alt_m,
+            Units::Imperial => alt_m / M_PER_FT,
+        }
+    }
+
+    /// A horizontal speed in the display unit (a number, for charts).
+    pub fn speed_value(self, mps: f64) -> f64 {
+        match self {
+            Units::Metric => mps,
+            Units::Imperial => mps / MPS_PER_MPH,
+        }
+    }
+}
+
+/// Altitude to the nearest whole unit: "1600 m", "5249 ft".
+pub fn altitude(alt_m: f64, units: Units) -> String {
+    format!("{:.0} {}", units.alt_value(alt_m), units.alt_unit())
+}
+
+/// Horizontal speed with one decimal: "12.5 m/s", "28.0 mph".
+pub fn speed(mps: f64, units: Units) -> String {
+    format!("{:.1} {}", units.speed_value(mps), units.speed_unit())
+}
+
+/// Vertical rate, signed (up positive): "+5.0 m/s", "-16.4 ft/s".
+pub fn vertical_rate(mps: f64, units: Units) -> String {
+    match units {
+        Units::Metric => format!("{mps:+.1} m/s"),
+        Units::Imperial => format!("{:+.1} ft/s", mps / M_PER_FT),
+    }
+}
+
+/// Ground distance: metres below 1 km then km; feet below a tenth of a mile then miles.
+pub fn distance(m: f64, units: Units) -> String {
+    match units {
+        Units::Metric if m < 1000.0 => format!("{m:.0} m"),
+        Units::Metric => format!("{:.2} km", m / 1000.0),
+        Units::Imperial if m < 0.1 * M_PER_MI => format!("{:.0} ft", m / M_PER_FT),
+        Units::Imperial => format!("{:.2} mi", m / M_PER_MI),
+    }
+}
+
+/// A direction in whole degrees, 0–359: "270°".
+pub fn degrees(deg: f64) -> String {
+    format!("{:03.0}°", deg.rem_euclid(360.0).round() % 360.0)
+}
+
+/// Minutes and seconds of a duration: "12:05"; hours when long: "1:02:03".
+pub fn duration(ms: i64) -> String {
+    let s = ms.max(0) / 1000;
+    let (h, m, s) = (s / 3600, (s / 60) % 60, s % 60);
+    if h > 0 {
+        format!("{h}:{m:02}:{s:02}")
+    } else {
+        format!("{m}:{s:02}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thirty_kilometres_is_about_a_hundred_thousand_feet() {
+        assert_eq!(altitude(30_480.0, Units::Imperial), "100000 ft");
+        assert_eq!(altitude(30_480.0, Units::Metric), "30480 m");
+    }
+
+    #[test]
+    fn the_thesis_airspeed_of_15_mph_reads_back_in_both_systems() {
+        assert_eq!(speed(15.0 * MPS_PER_MPH, Units::Imperial), "15.0 mph");
+        assert_eq!(speed(15.0 * MPS_PER_MPH, Units::Metric), "6.7 m/s");
+    }
+
+    #[test]
+    fn the_thesis_free_fall_rate_of_160_57_ft_s_reads_as_a_signed_descent() {
+        assert_eq!(
+            vertical_rate(-160.57 * M_PER_FT, Units::Imperial),
+            "-160.6 ft/s"
+        );
+        assert_eq!(vertical_rate(5.0, Units::Metric), "+5.0 m/s");
+    }
+
+    #[test]
+    fn short_distances_use_the_small_unit_and_long_ones_the_large() {
+        assert_eq!(distance(850.0, Units::Metric), "850 m");
+        assert_eq!(distance(12_345.0, Units::Metric), "12.35 km");
+        assert_eq!(distance(50.0 * M_PER_FT, Units::Imperial), "50 ft");
+        assert_eq!(distance(10.0 * M_PER_MI, Units::Imperial), "10.00 mi");
+    }
+
+    #[test]
+    fn directions_wrap_into_a_compass_circle() {
+        assert_eq!(degrees(-90.0), "270°");
+        assert_eq!(degrees(359.7), "000°");
+        assert_eq!(degrees(5.0), "005°");
+    }
+
+    #[test]
+    fn durations_show_hours_only_when_needed() {
+        assert_eq!(duration(725_000), "12:05");
+        assert_eq!(duration(3_723_000), "1:02:03");
+    }
+
+    #[test]
+    fn toggling_twice_returns_to_the_same_system() {
+        assert_eq!(Units::Metric.toggled(), Units::Imperial);
+        assert_eq!(Units::Metric.toggled().toggled(), Units::Metric);
+    }
+}
