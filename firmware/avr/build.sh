@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the autopilot for both chips and the simavr harness, then prints the budgets:
-# flash and static SRAM (avr-size) and the guidance-step cycle count measured in the emulator.
+# flash and static SRAM (avr-size), the stack peak and the guidance-step cycle count, both
+# measured in the emulator over sim/bench-nmea.txt.
 # Outputs: target/firmware/homeward-atmega2560.elf, homeward-atmega1280.elf, simavr-harness
 # (relative to the repository root). Exits non-zero on any failure or a blown 1280 budget.
 set -euo pipefail
@@ -40,28 +41,30 @@ flash_max=65536
 sram_max=4096
 step_max_cycles=32000 # 2 ms at 16 MHz
 status=0
-printf '%-11s %12s %12s %18s %18s\n' chip "flash (B)" "SRAM (B)" "step median (cyc)" "step max (cyc)"
+printf '%-11s %10s %16s %12s %18s %15s\n' chip "flash (B)" "static SRAM (B)" "stack (B)" "step median (cyc)" "step max (cyc)"
 for mcu in atmega2560 atmega1280; do
   elf="$out/homeward-$mcu.elf"
   # avr-size (Berkeley): flash = text + data (initialisers live in flash), static SRAM = data + bss.
   read -r text data bss _ < <(avr-size "$elf" | awk 'NR == 2')
   flash=$((text + data))
   sram=$((data + bss))
-  steps="$("$harness" "$mcu" "$elf" 6 --gps "$here/../sim/bench-nmea.txt" | awk '$1 == "step" { print $3 }' | sort -n)"
+  run="$("$harness" "$mcu" "$elf" 6 --gps "$here/../sim/bench-nmea.txt")"
+  steps="$(echo "$run" | awk '$1 == "step" { print $3 }' | sort -n)"
+  stack="$(echo "$run" | awk '$1 == "end" { for (i = 1; i <= NF; i++) if ($i ~ /^stack_peak=/) { sub("stack_peak=", "", $i); print $i } }')"
   if [ -z "$steps" ]; then
-    # Walking skeleton: the guidance loop is not wired yet, so there is no step to time.
-    printf '%-11s %12d %12d %18s %18s\n' "$mcu" "$flash" "$sram" n/a n/a
-    continue
+    echo "firmware: no guidance step was timed on $mcu (marker pin PC0 never pulsed)" >&2
+    exit 1
   fi
   n=$(echo "$steps" | wc -l)
   median=$(echo "$steps" | sed -n "$(((n + 1) / 2))p")
   max=$(echo "$steps" | tail -n 1)
-  printf '%-11s %12d %12d %18d %18d   (%d steps = %.3f ms max at 16 MHz)\n' \
-    "$mcu" "$flash" "$sram" "$median" "$max" "$n" "$(awk "BEGIN { print $max / 16000 }")"
+  printf '%-11s %10d %16d %12d %18d %15d   (%d steps; max %.3f ms at 16 MHz)\n' \
+    "$mcu" "$flash" "$sram" "$stack" "$median" "$max" "$n" "$(awk "BEGIN { print $max / 16000 }")"
   if [ "$mcu" = atmega1280 ]; then
     if [ "$flash" -gt "$flash_max" ]; then echo "firmware: flash $flash B > $flash_max B budget" >&2; status=1; fi
     if [ "$sram" -gt "$sram_max" ]; then echo "firmware: static SRAM $sram B > $sram_max B budget" >&2; status=1; fi
     if [ "$max" -gt "$step_max_cycles" ]; then echo "firmware: guidance step $max cycles > $step_max_cycles" >&2; status=1; fi
+    if [ $((sram + stack)) -gt 8192 ]; then echo "firmware: static SRAM + stack peak $((sram + stack)) B > 8 KiB" >&2; status=1; fi
   fi
 done
 exit $status

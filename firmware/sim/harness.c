@@ -14,7 +14,8 @@
  *     pwm T_US WIDTH_US        steering servo (OC1A = PB5) pulse width, when it changes
  *     pin NAME T_US LEVEL      cut-down relay PA0, deploy relay PA1
  *     step T_US CYCLES         one guidance step, timed by the firmware's PC0 marker
- *     end T_US STATE           the run's end
+ *     end T_US STATE ...       the run's end, with stack_peak = most stack bytes ever in use
+ *                              (RAMEND − lowest SP) and stack_run = the same after the first 100 ms
  *
  * Build: gcc -O2 -o simavr-harness harness.c $(pkg-config --cflags --libs simavr)
  */
@@ -258,11 +259,17 @@ int main(int argc, char **argv) {
 
     double wall0 = wall_us();
     long iter = 0;
+    uint16_t min_sp = avr->ramend, min_sp_run = avr->ramend;
     int state = cpu_Running;
     while (state != cpu_Done && state != cpu_Crashed && now_us() < max_us) {
         feed_step(&gps_feed);
         feed_step(&link_feed);
         state = avr_run(avr);
+        uint16_t sp = avr->data[R_SPL] | (uint16_t)avr->data[R_SPH] << 8;
+        if (sp > 0x200) { /* above the I/O space: a real stack pointer */
+            if (sp < min_sp) min_sp = sp;
+            if (sp < min_sp_run && avr->cycle > avr->frequency / 10) min_sp_run = sp;
+        }
         if (tcp_fd >= 0 && (++iter & 0x3FF) == 0) {
             unsigned char buf[256];
             ssize_t r = recv(tcp_fd, buf, sizeof buf, 0);
@@ -276,7 +283,8 @@ int main(int argc, char **argv) {
     if (tcp_fd >= 0) tcp_flush();
     if (ee_out) eeprom_io(ee_out, 0);
     if (link_log) fclose(link_log);
-    printf("end %.1f %s pulses=%ld steps=%ld\n", now_us(),
-           state == cpu_Done ? "done" : state == cpu_Crashed ? "crashed" : "limit", pwm_pulses, steps);
+    printf("end %.1f %s pulses=%ld steps=%ld stack_peak=%u stack_run=%u\n", now_us(),
+           state == cpu_Done ? "done" : state == cpu_Crashed ? "crashed" : "limit", pwm_pulses, steps,
+           (unsigned)(avr->ramend - min_sp), (unsigned)(avr->ramend - min_sp_run));
     return state == cpu_Crashed ? 1 : 0;
 }

@@ -3,27 +3,7 @@
 
 mod support;
 
-use std::process::Command;
-
 use support::*;
-
-/// (flash, static SRAM) in bytes: text + data live in flash, data + bss in SRAM.
-fn sizes(chip: &str) -> (u64, u64) {
-    let out = Command::new("avr-size")
-        .arg(elf(chip))
-        .output()
-        .expect("run avr-size (binutils-avr)");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let row: Vec<u64> = text
-        .lines()
-        .nth(1)
-        .expect("avr-size prints a row")
-        .split_whitespace()
-        .take(3)
-        .map(|v| v.parse().expect("numeric size"))
-        .collect();
-    (row[0] + row[1], row[1] + row[2])
-}
 
 fn step_cycles(chip: &str) -> Vec<u64> {
     let bench = repo_root().join("firmware/sim/bench-nmea.txt");
@@ -38,7 +18,7 @@ fn step_cycles(chip: &str) -> Vec<u64> {
 
 #[test]
 fn atmega1280_build_fits_64_kib_of_flash_and_4_kib_of_static_sram() {
-    let (flash, sram) = sizes("atmega1280");
+    let (flash, sram) = avr_sizes("atmega1280");
     println!("atmega1280: flash {flash} B, static SRAM {sram} B");
     assert!(flash <= 64 * 1024, "flash {flash} B");
     assert!(sram <= 4 * 1024, "static SRAM {sram} B");

@@ -130,6 +130,13 @@ fn pymavlink_uploads_a_mission_with_a_lost_request_reads_it_back_and_it_survives
             pin_edges(&events, "cutdown").iter().any(|e| e.1 == 1),
             "{chip}: the relay pin never rose"
         );
+        // The link paths (mission writes, parameter saves) must leave SRAM to spare.
+        let (_, static_sram) = avr_sizes(chip);
+        let stack = stack_peak(&events);
+        assert!(
+            static_sram + stack <= 8 * 1024 - 512,
+            "{chip}: {static_sram} B static + {stack} B stack"
+        );
 
         // Power cycle: a fresh emulator boots from the EEPROM the first one left behind.
         let port = free_port();

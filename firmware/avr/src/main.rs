@@ -34,7 +34,7 @@ pub extern "C" fn main() -> ! {
     let mut ee = AvrEeprom;
     // SAFETY: main is the only user of these statics (ISRs touch only the HAL rings).
     let (ap, link) = unsafe {
-        let ap = (*addr_of_mut!(AUTOPILOT)).write(Autopilot::boot(&mut ee));
+        let ap = boot_into(&mut *addr_of_mut!(AUTOPILOT), &mut ee);
         (ap, &mut *addr_of_mut!(LINK))
     };
     hal::uart::USART1.init(ap.params.gps_baud());
@@ -66,6 +66,17 @@ pub extern "C" fn main() -> ! {
         hal::pins::set_deploy(out.deploy_relay);
         link.tick(now, ap, &mut tx);
     }
+}
+
+/// Boots the autopilot into its static. Not inlined, so that the boot-time temporaries
+/// (a whole Autopilot and Mission by value) live in this frame and are released on return
+/// instead of staying reserved in main's frame for ever.
+#[inline(never)]
+fn boot_into(
+    slot: &'static mut MaybeUninit<Autopilot>,
+    ee: &mut AvrEeprom,
+) -> &'static mut Autopilot {
+    slot.write(Autopilot::boot(ee))
 }
 
 #[panic_handler]

@@ -216,3 +216,30 @@ pub fn write_file(dir: &std::path::Path, name: &str, contents: &[u8]) -> String 
     std::fs::write(&p, contents).expect("write scratch file");
     p.to_string_lossy().into_owned()
 }
+
+/// (flash, static SRAM) in bytes from avr-size: text + data live in flash, data + bss in SRAM.
+pub fn avr_sizes(chip: &str) -> (u64, u64) {
+    let out = Command::new("avr-size")
+        .arg(elf(chip))
+        .output()
+        .expect("run avr-size (binutils-avr)");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let row: Vec<u64> = text
+        .lines()
+        .nth(1)
+        .expect("avr-size prints a row")
+        .split_whitespace()
+        .take(3)
+        .map(|v| v.parse().expect("numeric size"))
+        .collect();
+    (row[0] + row[1], row[1] + row[2])
+}
+
+/// Most stack bytes the firmware used during a harness run (its `end` line).
+pub fn stack_peak(stdout: &str) -> u64 {
+    events(stdout, "end")
+        .last()
+        .and_then(|f| f.iter().find_map(|kv| kv.strip_prefix("stack_peak=")))
+        .and_then(|v| v.parse().ok())
+        .expect("harness end line with stack_peak")
+}
