@@ -1,0 +1,154 @@
+//! The planning console in a real browser: the in-browser planner draws the burst point,
+//! the landing regions and the corridors; dragging the target with the mouse replans and
+//! moves the corridors but not the landing region; the unit switch changes every
+//! displayed value; a layer toggle hides its polygons.
+
+mod support;
+
+use std::time::{Duration, Instant};
+
+use fantoccini::actions::{InputSource, MouseActions, PointerAction, MOUSE_BUTTON_LEFT};
+use fantoccini::Locator;
+use support::browser::Browser;
+use support::{epoch, wait_for, FakeSerial, Server};
+
+/// Leading number of a displayed value ("4727 m" → 4727).
+fn number(text: &serde_json::Value) -> f64 {
+    let s = text.as_str().unwrap_or_default();
+    let digits: String = s
+        .chars()
+        .skip_while(|c| !(c.is_ascii_digit() || *c == '-' || *c == '+'))
+        .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+'))
+        .collect();
+    digits
+        .parse()
+        .unwrap_or_else(|_| panic!("no number in {s:?}"))
+}
+
+const COUNTS: &str = "return { \
+    burst: document.querySelectorAll('path.hw-burst').length, \
+    landing: document.querySelectorAll('path.hw-landing').length, \
+    landing_robust: document.querySelectorAll('path.hw-landing.hw-robust').length, \
+    corridors: document.querySelectorAll('path.hw-corridor').length, \
+    waypoints: document.querySelectorAll('path.hw-waypoint').length, \
+    summary: document.getElementById('plan-summary').dataset, \
+    landing_d: [...document.querySelectorAll('path.hw-landing')].map(p => p.getAttribute('d')), \
+    corridor_d: [...document.querySelectorAll('path.hw-corridor')].map(p => p.getAttribute('d')), \
+    target_lat: document.getElementById('target-lat').value };";
+
+#[tokio::test(flavor = "multi_thread")]
+async fn dragging_the_target_replans_the_corridors_in_the_browser() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let browser = Browser::start().await;
+
+    let t0 = Instant::now();
+    browser.client.goto(&server.base).await.unwrap();
+    let first = wait_for(Duration::from_secs(20), "the planned layers", || async {
+        let v = browser.js(COUNTS).await;
+        (v["corridors"].as_u64().unwrap_or(0) > 0).then_some(v)
+    })
+    .await;
+    println!(
+        "console: plan layers drawn {} ms after navigation, replanned in {} ms in the browser",
+        t0.elapsed().as_millis(),
+        first["summary"]["computeMs"].as_str().unwrap_or("?")
+    );
+    // One burst marker, a nominal and a robust landing region, and as many corridor
+    // polygons on the map as the plan summary counts.
+    assert_eq!(first["burst"], 1, "burst markers");
+    assert_eq!(first["landing"], 2, "landing regions");
+    assert_eq!(first["landing_robust"], 1, "robust landing regions");
+    let corridors: u64 = first["summary"]["corridors"].as_str().unwrap().parse().unwrap();
+    assert_eq!(first["corridors"].as_u64().unwrap(), corridors);
+    let waypoints: u64 = first["summary"]["waypoints"].as_str().unwrap().parse().unwrap();
+    assert!(waypoints > 0);
+    assert_eq!(first["waypoints"].as_u64().unwrap(), waypoints);
+
+    browser.client.find(Locator::Id("fit-plan")).await.unwrap().click().await.unwrap();
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    let shot = browser.screenshot("console-plan.png").await;
+    println!("console: screenshot {}", shot.display());
+    let before = browser.js(COUNTS).await;
+
+    // Drag the target marker 25 px left and 15 px up with the mouse.
+    let target = browser.client.find(Locator::Css(".hw-target")).await.unwrap();
+    let step = |x, y| PointerAction::MoveBy {
+        duration: Some(Duration::from_millis(50)),
+        x,
+        y,
+    };
+    let drag = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveToElement {
+            element: target,
+            duration: None,
+            x: 0.0,
+            y: 0.0,
+        })
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        })
+        .then(step(-5.0, -3.0))
+        .then(step(-10.0, -6.0))
+        .then(step(-10.0, -6.0))
+        .then(PointerAction::Up {
+            button: MOUSE_BUTTON_LEFT,
+        });
+    browser.client.perform_actions(drag).await.unwrap();
+    let after = wait_for(Duration::from_secs(10), "a replan after the drag", || async {
+        let v = browser.js(COUNTS).await;
+        (v["target_lat"] != before["target_lat"] && v["corridors"].as_u64().unwrap_or(0) > 0)
+            .then_some(v)
+    })
+    .await;
+    // Up on the screen is north: the target's latitude grew.
+    let lat = |v: &serde_json::Value| v["target_lat"].as_str().unwrap().parse::<f64>().unwrap();
+    assert!(lat(&after) > lat(&before), "target moved north");
+    assert_ne!(after["corridor_d"], before["corridor_d"], "corridors follow the target");
+    assert_eq!(after["landing_d"], before["landing_d"], "the landing region does not");
+
+    // A fix from the tracker gives the flight panel an altitude to show.
+    for i in 0..3 {
+        tracker.write(epoch(&format!("1000{i:02}"), 39.6, -104.0 + 0.004 * i as f64, 1600.0).as_bytes());
+    }
+    let texts = "return { alt: document.getElementById('flight-alt').textContent, \
+        deploy: document.getElementById('plan-deploy').textContent, \
+        burst: document.getElementById('burst-alt').value, \
+        units: document.getElementById('status').dataset.units };";
+    let metric = wait_for(Duration::from_secs(10), "the tracker's altitude", || async {
+        let v = browser.js(texts).await;
+        v["alt"].as_str().is_some_and(|a| a.ends_with(" m")).then_some(v)
+    })
+    .await;
+    assert_eq!(metric["alt"], "1600 m");
+    browser.client.find(Locator::Id("units")).await.unwrap().click().await.unwrap();
+    let imperial = wait_for(Duration::from_secs(5), "imperial units", || async {
+        let v = browser.js(texts).await;
+        (v["units"] == "imperial").then_some(v)
+    })
+    .await;
+    // 1600 m is 5249 ft; 28 km burst is 91863.52 ft; the deployment altitude scales alike.
+    assert_eq!(imperial["alt"], "5249 ft");
+    assert_eq!(imperial["burst"], "91863.52");
+    let ratio = number(&imperial["deploy"]) / number(&metric["deploy"]);
+    assert!((ratio - 1.0 / 0.3048).abs() < 0.001, "deploy altitude ratio {ratio}");
+    assert!(imperial["deploy"].as_str().unwrap().ends_with(" ft"));
+
+    // Hiding the corridor layer takes its polygons off the map.
+    browser
+        .client
+        .find(Locator::Css("input[data-layer=Corridors]"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let hidden = wait_for(Duration::from_secs(5), "corridors hidden", || async {
+        let v = browser.js(COUNTS).await;
+        (v["corridors"] == 0).then_some(v)
+    })
+    .await;
+    assert_eq!(hidden["landing"], 2, "other layers stay");
+    browser.close().await;
+}
