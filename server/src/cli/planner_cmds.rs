@@ -1,6 +1,19 @@
-//! Planner subcommands: `homeward atmosphere`, (and predict, plan).
+//! Planner subcommands: `homeward atmosphere`, `homeward predict` (a scenario, or the
+//! rest of a recorded flight with `--log`) and `homeward plan`. Thin glue: files are read
+//! here, everything else is `homeward_planner`.
 
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use anyhow::{bail, Context};
 use clap::Subcommand;
+use homeward_planner::mission::{plan_scenario, predict_scenario, Plan, Prediction};
+use homeward_planner::output::{plan_geojson, prediction_geojson, trajectory_features};
+use homeward_planner::replay::{parse_from, predict_from_log, LogPrediction};
+use homeward_planner::scenario::Scenario;
+use homeward_planner::track::parse_nmea;
+use homeward_planner::wind::WindField;
+use serde_json::json;
 
 #[derive(Debug, Subcommand)]
 pub enum PlannerCommand {
@@ -13,12 +26,234 @@ pub enum PlannerCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Predict a flight: a scenario file (ascent, burst, free fall, canopy, landing), or
+    /// with --log the rest of a recorded flight from a moment after burst.
+    Predict {
+        /// Scenario TOML (see planner/scenarios/example.toml).
+        #[arg(required_unless_present = "log", conflicts_with = "log")]
+        scenario: Option<PathBuf>,
+        /// A recorded flight (NMEA log): predict its landing from --from using only the
+        /// winds measured on its own ascent, and report the miss from the real landing.
+        #[arg(long)]
+        log: Option<PathBuf>,
+        /// `burst` or `burst+SECONDS`: where in the log to predict from.
+        #[arg(long, requires = "log", default_value = "burst")]
+        from: String,
+        /// Sea-level descent rate, m/s; estimated from the descent so far when omitted.
+        #[arg(long, requires = "log")]
+        descent_rate: Option<f64>,
+        /// Print one GeoJSON FeatureCollection instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan a guided descent from a scenario: feasible regions (forward, backward,
+    /// corridor, landing; nominal and robust), waypoints and the nominal guided path.
+    Plan {
+        /// Scenario TOML (see planner/scenarios/example.toml).
+        scenario: PathBuf,
+        /// Print one GeoJSON FeatureCollection instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 pub fn run(cmd: PlannerCommand) -> anyhow::Result<()> {
     match cmd {
         PlannerCommand::Atmosphere { alt_m, json } => atmosphere(&alt_m, json),
+        PlannerCommand::Predict {
+            scenario: Some(path),
+            json,
+            ..
+        } => predict(&path, json),
+        PlannerCommand::Predict {
+            log: Some(log),
+            from,
+            descent_rate,
+            json,
+            ..
+        } => predict_log(&log, &from, descent_rate, json),
+        PlannerCommand::Predict { .. } => bail!("give a scenario file or --log FLIGHT.nmea"),
+        PlannerCommand::Plan { scenario, json } => plan(&scenario, json),
     }
+}
+
+/// Reads a scenario and the wind file it names (relative to the scenario's folder).
+fn load(path: &Path) -> anyhow::Result<(Scenario, Box<dyn WindField>)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let scenario = Scenario::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    let file = match scenario.wind_file() {
+        Some((wind_path, _)) => {
+            let p = path.parent().unwrap_or(Path::new(".")).join(wind_path);
+            Some(std::fs::read(&p).with_context(|| format!("reading wind file {}", p.display()))?)
+        }
+        None => None,
+    };
+    let wind = scenario
+        .wind_field(file.as_deref())
+        .with_context(|| format!("{}", path.display()))?;
+    Ok((scenario, wind))
+}
+
+fn predict(path: &Path, json: bool) -> anyhow::Result<()> {
+    let (scenario, wind) = load(path)?;
+    let p = predict_scenario(&scenario, wind.as_ref())?;
+    if json {
+        println!("{}", prediction_geojson(&p));
+    } else {
+        print_prediction(&scenario, &p);
+    }
+    Ok(())
+}
+
+fn fmt_state(s: &homeward_planner::predict::State) -> String {
+    format!(
+        "{:.5}, {:.5} at {:.0} m, t+{:.0} s",
+        s.lat_deg, s.lon_deg, s.alt_m, s.t_s
+    )
+}
+
+fn print_prediction(s: &Scenario, p: &Prediction) {
+    if !s.name.is_empty() {
+        println!("{}", s.name);
+    }
+    println!(
+        "ascent      {:.2} m/s to {:.0} m",
+        p.ascent_rate_mps, p.burst_alt_m
+    );
+    println!("burst       {}", fmt_state(&p.burst));
+    if let Some(d) = &p.deployment {
+        println!("deployment  {}", fmt_state(d));
+    }
+    println!("landing     {}", fmt_state(&p.landing));
+    if let Some(m) = p.miss_m {
+        println!("miss        {m:.0} m from the target");
+    }
+}
+
+fn plan(path: &Path, json: bool) -> anyhow::Result<()> {
+    let (scenario, wind) = load(path)?;
+    let plan = plan_scenario(&scenario, wind.as_ref())?;
+    if json {
+        println!("{}", plan_geojson(&plan, scenario.plan.region_every));
+    } else {
+        print_plan(&scenario, &plan);
+    }
+    Ok(())
+}
+
+fn print_plan(s: &Scenario, plan: &Plan) {
+    print_prediction(s, &plan.prediction);
+    let landing = plan.regions.landing(true);
+    println!(
+        "regions     {} stages, {} scenarios; robust landing region {:.1} km²",
+        plan.regions.boundary_alts_m.len() - 1,
+        plan.regions.scenario_count,
+        landing.area_m2() / 1e6
+    );
+    println!(
+        "waypoints   {:?}, {} waypoints, {:.0} s flying of {:.0} s descent",
+        plan.waypoints.objective,
+        plan.waypoints.waypoints.len(),
+        plan.waypoints.total_flying_time_s(),
+        plan.waypoints
+            .legs
+            .iter()
+            .map(|l| l.descent_time_s)
+            .sum::<f64>()
+    );
+    println!("mission     lat_deg     lon_deg     alt_m");
+    for m in plan.mission() {
+        println!(
+            "         {:>10.5}  {:>10.5}  {:>8.0}",
+            m.lat_deg, m.lon_deg, m.alt_m
+        );
+    }
+    println!(
+        "guided      lands {:.0} m from the target",
+        plan.guided_miss_m
+    );
+}
+
+fn predict_log(
+    path: &Path,
+    from: &str,
+    descent_rate: Option<f64>,
+    json: bool,
+) -> anyhow::Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let track = parse_nmea(&text).with_context(|| format!("{}", path.display()))?;
+    for e in track.skipped.iter().take(5) {
+        eprintln!("{}: skipped {e}", path.display());
+    }
+    if track.skipped.len() > 5 {
+        eprintln!(
+            "{}: skipped {} more lines",
+            path.display(),
+            track.skipped.len() - 5
+        );
+    }
+    let after_s = parse_from(from)?;
+    let p = predict_from_log(&track, after_s, descent_rate)?;
+    if json {
+        println!("{}", log_geojson(&p));
+    } else {
+        println!(
+            "from        {} ({:.0} s after burst)",
+            fmt_state(&p.from),
+            p.seconds_after_burst
+        );
+        println!(
+            "descent     {:.2} m/s at sea level ({}), winds from {} ascent levels",
+            p.descent_rate_mps,
+            if p.descent_rate_estimated {
+                "estimated"
+            } else {
+                "given"
+            },
+            p.wind_levels
+        );
+        let (a, b) = (p.predicted_landing, p.recorded_landing);
+        println!("predicted   {:.5}, {:.5}", a.lat_deg, a.lon_deg);
+        println!("recorded    {:.5}, {:.5}", b.lat_deg, b.lon_deg);
+        println!("miss        {:.0} m", p.miss_m);
+    }
+    Ok(())
+}
+
+fn log_geojson(p: &LogPrediction) -> serde_json::Value {
+    let point = |kind: &str, lat: f64, lon: f64, alt: f64| {
+        json!({
+            "type": "Feature",
+            "geometry": { "type": "Point", "coordinates": [lon, lat, alt] },
+            "properties": { "kind": kind },
+        })
+    };
+    let mut features = trajectory_features(&p.trajectory, "trajectory");
+    features.push(point("from", p.from.lat_deg, p.from.lon_deg, p.from.alt_m));
+    features.push(point(
+        "burst",
+        p.burst.lat_deg,
+        p.burst.lon_deg,
+        p.burst.alt_m,
+    ));
+    let (a, b) = (p.predicted_landing, p.recorded_landing);
+    features.push(point("predicted_landing", a.lat_deg, a.lon_deg, a.alt_m));
+    features.push(point("recorded_landing", b.lat_deg, b.lon_deg, b.alt_m));
+    json!({
+        "type": "FeatureCollection",
+        "features": features,
+        "properties": {
+            "predicted_landing": a,
+            "recorded_landing": b,
+            "miss_m": p.miss_m,
+            "seconds_after_burst": p.seconds_after_burst,
+            "descent_rate_mps": p.descent_rate_mps,
+            "descent_rate_estimated": p.descent_rate_estimated,
+            "wind_levels": p.wind_levels,
+        },
+    })
 }
 
 fn atmosphere(alts_m: &[f64], json: bool) -> anyhow::Result<()> {
