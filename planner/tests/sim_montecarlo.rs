@@ -14,6 +14,7 @@ fn result_with_miss(run: u64, miss_m: f64) -> RunResult {
         airspeed_error_mps: 0.0,
         deploy_north_m: 0.0,
         deploy_east_m: 0.0,
+        deploy_alt_m: 0.0,
         land_north_m: miss_m,
         land_east_m: 0.0,
         miss_m,
@@ -51,7 +52,9 @@ fn parallel_ensemble_equals_the_runs_flown_one_by_one() {
     let kin = KinematicParams::identify(&s.airframe).unwrap();
     let plan = Plan::new(&s, &kin);
     let ensemble = run_ensemble(&s, 16, 5).unwrap();
-    let serial: Vec<RunResult> = (0..16).map(|i| fly_one(&s, &kin, &plan, 5, i)).collect();
+    let serial: Vec<RunResult> = (0..16)
+        .map(|i| fly_one(&s, &kin, &plan, 5, i).unwrap())
+        .collect();
     assert_eq!(ensemble.results, serial);
 }
 
@@ -83,15 +86,22 @@ fn the_thesis_errors_spread_the_landings_wider_than_gps_noise_alone() {
 }
 
 #[test]
-fn deployment_errors_are_drawn_inside_their_disc() {
+fn errors_are_drawn_inside_their_bounds_and_the_firmware_deploys_at_its_altitude() {
     let s = Scenario::thesis_default();
     let kin = KinematicParams::identify(&s.airframe).unwrap();
-    let planned = s.planned_deployment(&kin);
+    let plan = Plan::new(&s, &kin);
     let e = run_ensemble(&s, 200, 9).unwrap();
     let u = s.uncertainty;
     for r in &e.results {
-        let off = (r.deploy_north_m - planned.0).hypot(r.deploy_east_m - planned.1);
-        assert!(off <= u.deploy_radius_m);
+        // The release point is drawn in the disc; the canopy then opens after a free
+        // fall of 500 m that drifts with the (perturbed) wind by less than 400 m.
+        let off =
+            (r.deploy_north_m - plan.release_north_m).hypot(r.deploy_east_m - plan.release_east_m);
+        assert!(off <= u.deploy_radius_m + 400.0, "{off}");
+        // The relay fires on the first fix reported below DEPLOY_ALT_M: within one fix
+        // period and the latency of free fall (≤ 60 m) plus 3σ of vertical GPS noise.
+        let below = s.deploy_alt_m - r.deploy_alt_m;
+        assert!(below > -15.0 && below < 75.0, "{below}");
         assert!(r.wind_speed_bias_mps.abs() <= u.wind_speed_mps);
         assert!(r.wind_turn_deg.abs() <= u.wind_dir_deg);
         assert!((u.airspeed_min_mps..=u.airspeed_max_mps).contains(&r.airspeed_error_mps));

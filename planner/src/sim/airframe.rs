@@ -40,6 +40,26 @@ pub struct Airframe {
     pub trim: Option<TrimCondition>,
     /// Canopy shape for the optional apparent-mass terms.
     pub apparent_mass: Option<CanopyShape>,
+    /// Drag of the packed payload in free fall, before deployment.
+    #[serde(default)]
+    pub packed: PackedDrag,
+}
+
+/// Free-fall drag of the packed vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackedDrag {
+    /// Drag coefficient × reference area, m².
+    pub cd_area_m2: f64,
+}
+
+impl Default for PackedDrag {
+    /// The thesis's free-fall example (Ch. 1): Cd 0.8 on 0.5 ft².
+    fn default() -> Self {
+        Self {
+            cd_area_m2: 0.8 * 0.5 * 0.3048 * 0.3048,
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -221,6 +241,7 @@ impl Airframe {
         positive("geometry.chord_m", self.geometry.chord_m)?;
         positive("geometry.span_m", self.geometry.span_m)?;
         positive("controls.da_max", self.controls.da_max)?;
+        positive("packed.cd_area_m2", self.packed.cd_area_m2)?;
         if let AeroModel::Tables(t) = &self.aero {
             t.validate()?;
         }

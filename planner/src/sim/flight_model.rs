@@ -15,6 +15,11 @@ pub trait FlightModel {
     fn set_deflection(&mut self, da: f64);
     /// One fixed integration step.
     fn step<W: WindField + ?Sized>(&mut self, wind: &W);
+    /// The deploy relay fired (models that are always flying ignore it).
+    fn deploy(&mut self) {}
+    fn deployed(&self) -> bool {
+        true
+    }
 }
 
 impl FlightModel for SixDof {

@@ -1,7 +1,7 @@
 //! Simulated GPS receiver: fix rate, latency, position/velocity noise and the fault
 //! the thesis flights met (the EM-406A froze its altitude near 23.7 km).
 
-use super::random::normal;
+use super::random::{normal, normal_pair};
 use super::vec3::Vec3;
 use rand_core::RngCore;
 
@@ -95,6 +95,9 @@ pub struct GpsReceiver {
     last_t: Option<f64>,
     frozen_alt: Option<f64>,
     last_reported_alt: Option<f64>,
+    phi_gap_s: f64,
+    phi: f64,
+    phi_k: f64,
 }
 
 impl GpsReceiver {
@@ -107,6 +110,9 @@ impl GpsReceiver {
             last_t: None,
             frozen_alt: None,
             last_reported_alt: None,
+            phi_gap_s: f64::NAN,
+            phi: 0.0,
+            phi_k: 0.0,
         }
     }
 
@@ -119,18 +125,27 @@ impl GpsReceiver {
         rng: &mut impl RngCore,
     ) -> GpsFix {
         let m = &self.model;
+        let (n1, n2) = normal_pair(rng);
+        let (n3, n4) = normal_pair(rng);
+        let (n5, n6) = normal_pair(rng);
         if let Some(t0) = self.last_t {
-            // Exact discretisation of the Gauss–Markov process over the gap.
-            let phi = (-(t_s - t0) / m.error_time_s).exp();
-            let k = (1.0 - phi * phi).sqrt();
-            self.err_n = phi * self.err_n + k * m.horizontal_sigma_m * normal(rng);
-            self.err_e = phi * self.err_e + k * m.horizontal_sigma_m * normal(rng);
-            self.err_u = phi * self.err_u + k * m.vertical_sigma_m * normal(rng);
+            // Exact discretisation of the Gauss–Markov process over the gap (the
+            // factors are cached: fixes come at a steady rate).
+            let gap = t_s - t0;
+            if gap != self.phi_gap_s {
+                self.phi_gap_s = gap;
+                self.phi = (-gap / m.error_time_s).exp();
+                self.phi_k = (1.0 - self.phi * self.phi).sqrt();
+            }
+            let (phi, k) = (self.phi, self.phi_k);
+            self.err_n = phi * self.err_n + k * m.horizontal_sigma_m * n1;
+            self.err_e = phi * self.err_e + k * m.horizontal_sigma_m * n2;
+            self.err_u = phi * self.err_u + k * m.vertical_sigma_m * n3;
         }
         self.last_t = Some(t_s);
-        let vn = vel_ned.x + m.velocity_sigma_mps * normal(rng);
-        let ve = vel_ned.y + m.velocity_sigma_mps * normal(rng);
-        let vd = vel_ned.z + m.velocity_sigma_mps * normal(rng);
+        let vn = vel_ned.x + m.velocity_sigma_mps * n4;
+        let ve = vel_ned.y + m.velocity_sigma_mps * n5;
+        let vd = vel_ned.z + m.velocity_sigma_mps * n6;
         let measured_alt = pos.z + self.err_u;
         let alt = match m.fault {
             GpsFault::None => measured_alt,

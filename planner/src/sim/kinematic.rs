@@ -98,6 +98,7 @@ pub struct Kinematic {
     density: DensityBand,
     /// 1 − e^(−dt/τ): the turn-rate filter gain per step.
     turn_gain: f64,
+    glide_sin_cos: (f64, f64),
 }
 
 /// √(ρ0/ρ) interpolated across a 20 m altitude band, refreshed when the vehicle leaves
@@ -148,6 +149,7 @@ impl Kinematic {
             vel: Vec3::ZERO,
             density: DensityBand::around(pos.z),
             turn_gain: 1.0 - (-params.step_s / params.turn_time_s).exp(),
+            glide_sin_cos: params.glide_angle_rad.sin_cos(),
         }
     }
 
@@ -179,7 +181,7 @@ impl FlightModel for Kinematic {
         let v = self.airspeed_mps();
         let p = &self.params;
         let dt = p.step_s;
-        let (sg, cg) = p.glide_angle_rad.sin_cos();
+        let (sg, cg) = self.glide_sin_cos;
         let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
         let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
         let (sh, ch) = self.heading_rad.sin_cos();

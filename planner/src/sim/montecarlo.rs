@@ -2,15 +2,21 @@
 //! draw of the scenario's errors and GPS noise, run in parallel when the `parallel`
 //! feature is on; the results are identical either way.
 
-use super::autopilot::FirmwareAutopilot;
+use super::airframe::Airframe;
+use super::autopilot::{AutopilotSetupError, FirmwareAutopilot};
+use super::descent::Descent;
+use super::free_fall::FreeFall;
+use super::geo::LocalFrame;
 use super::kinematic::{Kinematic, KinematicParams};
 use super::random::{in_disc, run_rng, uniform};
-use super::scenario::{ModelKind, Scenario};
-use super::sitl::{fly, Touchdown};
+use super::scenario::{FinalApproach, ModelKind, Scenario};
+use super::sitl::fly;
 use super::six_dof::{SixDof, SixDofOptions};
-use super::trim::{glide_trim, TrimError};
+use super::trim::{glide_trim, GlideTrim, TrimError};
 use super::vec3::Vec3;
+use crate::atmosphere::density_clamped_kg_m3;
 use crate::wind::WindField;
+use homeward_firmware::params::{Param, ParamError};
 use serde::Serialize;
 use serde_json::{json, Value};
 
@@ -21,8 +27,10 @@ pub struct RunResult {
     pub wind_speed_bias_mps: f64,
     pub wind_turn_deg: f64,
     pub airspeed_error_mps: f64,
+    /// Where the firmware's deploy relay opened the canopy (altitude NaN if it never did).
     pub deploy_north_m: f64,
     pub deploy_east_m: f64,
+    pub deploy_alt_m: f64,
     pub land_north_m: f64,
     pub land_east_m: f64,
     pub miss_m: f64,
@@ -50,50 +58,53 @@ pub struct Ensemble {
 }
 
 /// Fly `runs` descents of `scenario` from `seed`.
-pub fn run_ensemble(scenario: &Scenario, runs: usize, seed: u64) -> Result<Ensemble, TrimError> {
+pub fn run_ensemble(scenario: &Scenario, runs: usize, seed: u64) -> Result<Ensemble, SimError> {
     let kin = KinematicParams::identify(&scenario.airframe)?;
     let plan = Plan::new(scenario, &kin);
     let one = |i: usize| fly_one(scenario, &kin, &plan, seed, i as u64);
     #[cfg(feature = "parallel")]
     let results: Vec<RunResult> = {
         use rayon::prelude::*;
-        (0..runs).into_par_iter().map(one).collect()
+        (0..runs)
+            .into_par_iter()
+            .map(one)
+            .collect::<Result<_, _>>()?
     };
     #[cfg(not(feature = "parallel"))]
-    let results: Vec<RunResult> = (0..runs).map(one).collect();
+    let results: Vec<RunResult> = (0..runs).map(one).collect::<Result<_, _>>()?;
     let summary = summarize(&results, seed);
     Ok(Ensemble { results, summary })
 }
 
-/// What every run of an ensemble is planned to do: deploy point and route.
+/// What every run of an ensemble is planned to do: release point and route.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
-    pub deploy_north_m: f64,
-    pub deploy_east_m: f64,
+    pub release_north_m: f64,
+    pub release_east_m: f64,
     /// `(north_m, east_m, alt_m)` waypoints, the target last.
     pub route: Vec<(f64, f64, f64)>,
 }
 
 impl Plan {
     pub fn new(scenario: &Scenario, kin: &KinematicParams) -> Self {
-        let (n, e) = scenario.planned_deployment(kin);
+        let (n, e) = scenario.planned_release(kin);
         Plan {
-            deploy_north_m: n,
-            deploy_east_m: e,
+            release_north_m: n,
+            release_east_m: e,
             route: scenario.planned_route(kin),
         }
     }
 }
 
-/// One run: draw the errors, then fly the closed loop.
+/// One run: draw the errors, release the packed vehicle, and fly the closed loop with
+/// the firmware deciding when to deploy and how to steer.
 pub fn fly_one(
     scenario: &Scenario,
     kin: &KinematicParams,
     plan: &Plan,
     seed: u64,
     run: u64,
-) -> RunResult {
-    let planned = (plan.deploy_north_m, plan.deploy_east_m);
+) -> Result<RunResult, SimError> {
     let u = &scenario.uncertainty;
     let mut rng = run_rng(seed, run);
     let speed_bias = uniform(&mut rng, -u.wind_speed_mps, u.wind_speed_mps);
@@ -101,92 +112,133 @@ pub fn fly_one(
     let (dn, de) = in_disc(&mut rng, u.deploy_radius_m);
     let airspeed_err = uniform(&mut rng, u.airspeed_min_mps, u.airspeed_max_mps);
     let wind = scenario.wind.perturbed(speed_bias, turn);
-    let deploy = Vec3::new(planned.0 + dn, planned.1 + de, scenario.deploy_alt_m);
-    // Deploy heading toward the target.
-    let heading = (-deploy.y).atan2(-deploy.x);
-    let mut autopilot = FirmwareAutopilot::with_route(
-        scenario.frame,
-        &plan.route,
-        scenario.ground_alt_m,
-        scenario.params.clone(),
+    let release = Vec3::new(
+        plan.release_north_m + dn,
+        plan.release_east_m + de,
+        scenario.deploy_alt_m + scenario.release_above_m,
     );
-    autopilot.final_approach = scenario.final_approach;
-    let touchdown = match scenario.model {
+    let mut params = scenario.params.clone();
+    params.set(Param::DeployAltM, scenario.deploy_alt_m as f32)?;
+    if scenario.final_approach == FinalApproach::Seek {
+        params.set(Param::FinalAglM, 0.0)?;
+    }
+    let mut autopilot =
+        FirmwareAutopilot::released(scenario.frame, &plan.route, params, scenario.feed, 0.0)?;
+    // The canopy opens facing the first waypoint.
+    let first = plan.route.first().copied().unwrap_or((0.0, 0.0, 0.0));
+    let heading = (first.1 - release.y).atan2(first.0 - release.x);
+    let fall = |step_s: f64| FreeFall {
+        t_s: 0.0,
+        pos: release,
+        sink_mps: 0.0,
+        mass_kg: scenario.airframe.mass.mass_kg,
+        cd_area_m2: scenario.airframe.packed.cd_area_m2,
+        step_s,
+        vel_ned: Vec3::ZERO,
+    };
+    let cfg = &scenario.sitl;
+    let (touchdown, deployed_at) = match scenario.model {
         ModelKind::Kinematic => {
-            let mut m = Kinematic::new(*kin, scenario.frame, deploy, heading);
-            m.airspeed_offset_mps = airspeed_err;
-            fly(
-                &mut m,
-                &mut autopilot,
-                &wind,
-                &scenario.sitl,
-                &mut rng,
-                |_, _| {},
-            )
+            let open = |pos: Vec3, t_s: f64| {
+                let mut m = Kinematic::new(*kin, scenario.frame, pos, heading);
+                m.airspeed_offset_mps = airspeed_err;
+                m.t_s = t_s;
+                m
+            };
+            let mut d = Descent::packed(fall(kin.step_s), scenario.frame, open);
+            let td = fly(&mut d, &mut autopilot, &wind, cfg, &mut rng, |_, _| {});
+            (td, d.deployed_at)
         }
         ModelKind::SixDof => {
-            match six_dof_at(scenario, kin, deploy, heading, airspeed_err, &wind) {
-                Some(mut m) => fly(
-                    &mut m,
-                    &mut autopilot,
-                    &wind,
-                    &scenario.sitl,
-                    &mut rng,
-                    |_, _| {},
-                ),
-                None => Touchdown {
-                    time_s: 0.0,
-                    north_m: deploy.x,
-                    east_m: deploy.y,
-                    landed: false,
-                    fixes: 0,
-                },
-            }
+            let canopy = CanopyStart::new(scenario, kin, airspeed_err)?;
+            let open = |pos: Vec3, t_s: f64| canopy.open(pos, t_s, heading, &wind);
+            let mut d =
+                Descent::packed(fall(SixDofOptions::default().step_s), scenario.frame, open);
+            let td = fly(&mut d, &mut autopilot, &wind, cfg, &mut rng, |_, _| {});
+            (td, d.deployed_at)
         }
     };
-    RunResult {
+    let deployed = deployed_at.unwrap_or(release);
+    Ok(RunResult {
         run,
         wind_speed_bias_mps: speed_bias,
         wind_turn_deg: turn,
         airspeed_error_mps: airspeed_err,
-        deploy_north_m: deploy.x,
-        deploy_east_m: deploy.y,
+        deploy_north_m: deployed.x,
+        deploy_east_m: deployed.y,
+        deploy_alt_m: deployed_at.map_or(f64::NAN, |p| p.z),
         land_north_m: touchdown.north_m,
         land_east_m: touchdown.east_m,
         miss_m: touchdown.north_m.hypot(touchdown.east_m),
         flight_time_s: touchdown.time_s,
         landed: touchdown.landed,
-    }
+    })
 }
 
-/// A 6-DOF vehicle in steady glide at `deploy`, moving with the wind there. The
-/// airspeed error is made physical as a payload mass change (V ∝ √m, eq. 2.8).
-pub fn six_dof_at<W: WindField + ?Sized>(
-    scenario: &Scenario,
-    kin: &KinematicParams,
-    deploy: Vec3,
-    heading_rad: f64,
-    airspeed_err_mps: f64,
-    wind: &W,
-) -> Option<SixDof> {
-    let mut af = scenario.airframe.clone();
-    let scale = ((kin.airspeed_sl_mps + airspeed_err_mps) / kin.airspeed_sl_mps).max(0.1);
-    af.mass.mass_kg *= scale * scale;
-    let trim = glide_trim(&af, deploy.z).ok()?;
-    let mut state = trim.state(deploy.z, heading_rad);
-    state.pos_ned_m = Vec3::new(deploy.x, deploy.y, -deploy.z);
-    let (lat, lon) = scenario.frame.to_geodetic(deploy.x, deploy.y);
-    let w = wind.wind_at(0.0, lat, lon, deploy.z);
-    state.vel_body_mps = state.vel_body_mps
-        + state
-            .attitude
-            .rotate_inverse(Vec3::new(w.north_mps, w.east_mps, 0.0));
-    Some(SixDof::new(
-        af,
-        SixDofOptions::default(),
-        scenario.frame,
-        state,
-    ))
+/// Why an ensemble could not be flown.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    #[error(transparent)]
+    Autopilot(#[from] AutopilotSetupError),
+    #[error("firmware parameter: {0}")]
+    Param(#[from] ParamError),
+}
+
+/// A 6-DOF canopy ready to open anywhere: the glide trim of the run's airframe (the
+/// airspeed error made physical as a payload mass change, V ∝ √m by eq. 2.8).
+pub struct CanopyStart {
+    airframe: Airframe,
+    trim: GlideTrim,
+    frame: LocalFrame,
+}
+
+impl CanopyStart {
+    pub fn new(
+        scenario: &Scenario,
+        kin: &KinematicParams,
+        airspeed_err_mps: f64,
+    ) -> Result<Self, TrimError> {
+        let mut af = scenario.airframe.clone();
+        let scale = ((kin.airspeed_sl_mps + airspeed_err_mps) / kin.airspeed_sl_mps).max(0.1);
+        af.mass.mass_kg *= scale * scale;
+        let trim = glide_trim(&af, 0.0)?;
+        Ok(Self {
+            airframe: af,
+            trim,
+            frame: scenario.frame,
+        })
+    }
+
+    /// Steady glide at `pos` (altitude MSL in z), moving with the wind there.
+    pub fn open<W: WindField + ?Sized>(
+        &self,
+        pos: Vec3,
+        t_s: f64,
+        heading_rad: f64,
+        wind: &W,
+    ) -> SixDof {
+        // α and γ of the glide do not depend on altitude; the airspeed scales as 1/√ρ.
+        let mut trim = self.trim;
+        trim.airspeed_mps *= (density_clamped_kg_m3(0.0) / density_clamped_kg_m3(pos.z)).sqrt();
+        let mut state = trim.state(pos.z, heading_rad);
+        state.pos_ned_m = Vec3::new(pos.x, pos.y, -pos.z);
+        let (lat, lon) = self.frame.to_geodetic(pos.x, pos.y);
+        let w = wind.wind_at(t_s, lat, lon, pos.z);
+        state.vel_body_mps = state.vel_body_mps
+            + state
+                .attitude
+                .rotate_inverse(Vec3::new(w.north_mps, w.east_mps, 0.0));
+        let mut sim = SixDof::new(
+            self.airframe.clone(),
+            SixDofOptions::default(),
+            self.frame,
+            state,
+        );
+        sim.t_s = t_s;
+        sim
+    }
 }
 
 /// CEP50/CEP95 as nearest-rank percentiles of the miss distance.

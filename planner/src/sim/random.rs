@@ -21,11 +21,23 @@ pub fn uniform(rng: &mut impl RngCore, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * unit(rng)
 }
 
-/// Standard normal (Box–Muller).
+/// Standard normal (one of a Marsaglia polar pair).
 pub fn normal(rng: &mut impl RngCore) -> f64 {
-    let u1 = 1.0 - unit(rng); // (0, 1]: ln is finite
-    let u2 = unit(rng);
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    normal_pair(rng).0
+}
+
+/// Two independent standard normals (Marsaglia's polar method: no trigonometry, which
+/// matters in the GPS model's inner loop).
+pub fn normal_pair(rng: &mut impl RngCore) -> (f64, f64) {
+    loop {
+        let x = 2.0 * unit(rng) - 1.0;
+        let y = 2.0 * unit(rng) - 1.0;
+        let r2 = x * x + y * y;
+        if r2 > 0.0 && r2 < 1.0 {
+            let k = (-2.0 * r2.ln() / r2).sqrt();
+            return (x * k, y * k);
+        }
+    }
 }
 
 /// A point uniformly distributed in a disc of `radius`: (north, east).
@@ -44,6 +56,20 @@ mod tests {
         let a: Vec<f64> = (0..4).map(|_| unit(&mut run_rng(7, 3))).collect();
         assert!(a.windows(2).all(|w| w[0] == w[1]));
         assert_ne!(unit(&mut run_rng(7, 3)), unit(&mut run_rng(7, 4)));
+    }
+
+    #[test]
+    fn the_two_normals_of_a_pair_are_uncorrelated() {
+        let mut rng = run_rng(2, 0);
+        let n = 200_000;
+        let c = (0..n)
+            .map(|_| {
+                let (a, b) = normal_pair(&mut rng);
+                a * b
+            })
+            .sum::<f64>()
+            / n as f64;
+        assert!(c.abs() < 0.01, "{c}");
     }
 
     #[test]

@@ -3,7 +3,9 @@
 //! thesis's robustness errors (Ch. 3.3.2–3.3.4).
 
 use super::airframe::Airframe;
-use super::autopilot::FinalApproach;
+use super::autopilot::FixFeed;
+use super::free_fall::FreeFall;
+use super::geo::LocalFrame as Frame;
 use super::geo::LocalFrame;
 use super::kinematic::KinematicParams;
 use super::layered_wind::{LayeredWind, MPH};
@@ -76,16 +78,32 @@ pub struct Scenario {
     pub uncertainty: Uncertainty,
     pub sitl: SitlConfig,
     pub model: ModelKind,
-    /// The firmware's parameter table as flown.
+    /// The firmware's parameter table as flown (DEPLOY_ALT_M is set from
+    /// `deploy_alt_m`, FINAL_AGL_M to 0 when `final_approach` is `Seek`).
     pub params: Params,
     pub final_approach: FinalApproach,
+    /// The run starts at release this far above the deployment altitude: the firmware
+    /// sees the fall, and its own deploy relay opens the canopy.
+    pub release_above_m: f64,
+    pub feed: FixFeed,
+}
+
+/// What the firmware does below FINAL_AGL_M above the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinalApproach {
+    /// The thesis's spiral mode (App. B.1/C): maximum turn down to the ground. The wind
+    /// carries the spiral: the miss grows by about wind × FINAL_AGL_M / sink rate.
+    Spiral,
+    /// FINAL_AGL_M = 0: keep steering to the target down to the ground.
+    Seek,
 }
 
 impl Scenario {
     /// The documented default: thesis parafoil, deployment at 3,000 m MSL over ground
     /// at sea level, target at 40° N 88° W (the origin only matters to winds that vary
     /// with position), thesis wind profile and uncertainty, default GPS and servo,
-    /// firmware default parameters, the thesis's final spiral, kinematic model.
+    /// firmware default parameters, the thesis's final spiral, release 500 m above the
+    /// deployment, fixes fed straight to the firmware's step, kinematic model.
     pub fn thesis_default() -> Self {
         Self {
             airframe: Airframe::thesis_parafoil(),
@@ -98,6 +116,8 @@ impl Scenario {
             model: ModelKind::Kinematic,
             params: Params::defaults(),
             final_approach: FinalApproach::Spiral,
+            release_above_m: 500.0,
+            feed: FixFeed::Direct,
         }
     }
 
@@ -108,6 +128,26 @@ impl Scenario {
     pub fn planned_deployment(&self, kin: &KinematicParams) -> (f64, f64) {
         let (n, e) = self.drift_between(kin, self.deploy_alt_m, self.ground_alt_m);
         (-n, -e)
+    }
+
+    /// The planned release point: above the planned deployment, upwind by the free-fall
+    /// drift between the two altitudes.
+    pub fn planned_release(&self, kin: &KinematicParams) -> (f64, f64) {
+        let (n, e) = self.planned_deployment(kin);
+        let mut fall = FreeFall {
+            t_s: 0.0,
+            pos: super::vec3::Vec3::new(0.0, 0.0, self.deploy_alt_m + self.release_above_m),
+            sink_mps: 0.0,
+            mass_kg: self.airframe.mass.mass_kg,
+            cd_area_m2: self.airframe.packed.cd_area_m2,
+            step_s: 0.05,
+            vel_ned: super::vec3::Vec3::ZERO,
+        };
+        let frame: Frame = self.frame;
+        while fall.pos.z > self.deploy_alt_m {
+            fall.step(&self.wind, &frame);
+        }
+        (n - fall.pos.x, e - fall.pos.y)
     }
 
     /// The route flown: one waypoint per wind layer boundary below the deployment, where

@@ -1,6 +1,7 @@
 //! Software in the loop: the vehicle model flies, a simulated GPS samples it, the
-//! autopilot turns fixes into a servo pulse, and the servo linkage turns the pulse
-//! into asymmetric deflection. Runs until the vehicle reaches the ground.
+//! autopilot turns fixes into a servo pulse and relay outputs, the deploy relay opens
+//! the canopy and the servo linkage turns the pulse into asymmetric deflection. Runs
+//! until the vehicle reaches the ground.
 
 use super::autopilot::Autopilot;
 use super::flight_model::FlightModel;
@@ -102,7 +103,6 @@ where
     let fix_period = 1.0 / cfg.gps.rate_hz;
     let mut next_fix_s = model.time_s();
     let mut pending: VecDeque<(f64, GpsFix)> = VecDeque::new();
-    let mut pulse_us = cfg.servo.trim_us.round() as u16;
     let mut da = 0.0;
     let mut fixes = 0;
     let mut prev = model.position();
@@ -116,9 +116,14 @@ where
         }
         while pending.front().is_some_and(|(due, _)| *due <= t) {
             if let Some((_, fix)) = pending.pop_front() {
-                pulse_us = autopilot.on_fix(&fix);
+                autopilot.on_fix(t, &fix);
                 fixes += 1;
             }
+        }
+        let out = autopilot.outputs(t);
+        let pulse_us = out.servo_us;
+        if out.deploy_relay && !model.deployed() {
+            model.deploy();
         }
         let t0 = model.time_s();
         model.step(wind);

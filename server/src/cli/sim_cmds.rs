@@ -5,9 +5,9 @@
 use anyhow::{bail, Context};
 use clap::{Subcommand, ValueEnum};
 use homeward_planner::sim::airframe::{NAVION_TOML, THESIS_PARAFOIL_TOML};
-use homeward_planner::sim::autopilot::FinalApproach;
+use homeward_planner::sim::autopilot::FixFeed;
 use homeward_planner::sim::montecarlo::run_ensemble;
-use homeward_planner::sim::scenario::{ModelKind, Scenario};
+use homeward_planner::sim::scenario::{FinalApproach, ModelKind, Scenario};
 use homeward_planner::sim::time_history::{
     simulate_csv, ControlPulse, InitialCondition, SimulateRequest,
 };
@@ -54,10 +54,11 @@ pub enum SimCommand {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
-    /// Fly N closed-loop descents (firmware guidance in the loop) with sampled errors and
-    /// report the landing scatter. Defaults: the thesis parafoil deployed at 3,000 m into
-    /// the thesis's worked wind profile with its uncertainty set (wind ±5 mph, ±10°,
-    /// deployment point within 10 miles, airspeed −5…0 mph).
+    /// Fly N closed-loop descents (the firmware's autopilot in the loop: it sees the
+    /// release, deploys at DEPLOY_ALT_M and steers) with sampled errors, and report the
+    /// landing scatter. Defaults: the thesis parafoil released 500 m above a 3,000 m
+    /// deployment into the thesis's worked wind profile with its uncertainty set (wind
+    /// ±5 mph, ±10°, release point within 10 miles, airspeed −5…0 mph).
     Montecarlo {
         #[arg(long, default_value_t = 1000)]
         runs: usize,
@@ -87,6 +88,10 @@ pub enum SimCommand {
         /// Below FINAL_AGL_M: the thesis's spiral, or keep seeking the target.
         #[arg(long = "final", value_enum, default_value_t = Final::Spiral)]
         final_approach: Final,
+        /// Feed the firmware NMEA bytes through its parser and fix validation instead of
+        /// handing it fixes directly (slower; needed for GPS faults to be caught).
+        #[arg(long)]
+        nmea: bool,
         /// Print the summary as JSON (runs, cep50_m, cep95_m, max_miss_m, …).
         #[arg(long)]
         json: bool,
@@ -172,6 +177,7 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
             airspeed_error_min_mps,
             airspeed_error_max_mps,
             final_approach,
+            nmea,
             json,
             geojson,
         } => {
@@ -187,6 +193,9 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
                 Final::Spiral => FinalApproach::Spiral,
                 Final::Seek => FinalApproach::Seek,
             };
+            if nmea {
+                s.feed = FixFeed::Nmea;
+            }
             let u = &mut s.uncertainty;
             s.deploy_alt_m = deploy_alt_m.unwrap_or(s.deploy_alt_m);
             u.deploy_radius_m = deploy_error_m.unwrap_or(u.deploy_radius_m);
@@ -197,7 +206,7 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
             if u.airspeed_min_mps > u.airspeed_max_mps || s.deploy_alt_m <= s.ground_alt_m {
                 bail!("airspeed error range is empty, or the deployment is not above the ground");
             }
-            let ensemble = run_ensemble(&s, runs, seed).context("trimming the airframe")?;
+            let ensemble = run_ensemble(&s, runs, seed).context("setting up the ensemble")?;
             if let Some(path) = &geojson {
                 let text = serde_json::to_string(&ensemble.geojson(&s))?;
                 std::fs::write(path, text)
