@@ -101,7 +101,14 @@ pub enum WindSpec {
     /// One wind everywhere: `speed_mps`, `direction_deg` (blowing from).
     Constant { speed_mps: f64, direction_deg: f64 },
     /// A file, read by the caller: `path` (relative to the scenario) and `format`.
-    File { path: String, format: WindFormat },
+    /// For GFS, `hours_after_run` is the launch time after the model run's reference
+    /// time (default: the first forecast hour in the file).
+    File {
+        path: String,
+        format: WindFormat,
+        #[serde(default)]
+        hours_after_run: Option<f64>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -222,7 +229,7 @@ impl Scenario {
     /// The wind file the caller must read, if the scenario names one.
     pub fn wind_file(&self) -> Option<(&str, WindFormat)> {
         match &self.wind {
-            WindSpec::File { path, format } => Some((path.as_str(), *format)),
+            WindSpec::File { path, format, .. } => Some((path.as_str(), *format)),
             _ => None,
         }
     }
@@ -238,11 +245,15 @@ impl Scenario {
                 *speed_mps,
                 *direction_deg,
             )))),
-            WindSpec::File { format, path } => {
+            WindSpec::File {
+                format,
+                path,
+                hours_after_run,
+            } => {
                 let bytes = file.ok_or_else(|| {
                     ScenarioError::Invalid(format!("wind file {path} was not provided"))
                 })?;
-                parse_wind_file(*format, bytes)
+                parse_wind_file(*format, bytes, *hours_after_run)
             }
         }
     }
@@ -261,10 +272,12 @@ impl Scenario {
     }
 }
 
-/// Reads a wind file in the given format.
+/// Reads a wind file in the given format; `hours_after_run` places the launch in a GFS
+/// forecast (see [`WindSpec::File`]).
 pub fn parse_wind_file(
     format: WindFormat,
     bytes: &[u8],
+    hours_after_run: Option<f64>,
 ) -> Result<Box<dyn WindField>, ScenarioError> {
     let text = || String::from_utf8_lossy(bytes).into_owned();
     Ok(match format {
@@ -288,12 +301,19 @@ pub fn parse_wind_file(
             ))
         }
         #[cfg(feature = "grib")]
-        WindFormat::Gfs => Box::new(crate::wind::gfs::GfsWind::from_grib2(bytes)?),
+        WindFormat::Gfs => {
+            let g = crate::wind::gfs::GfsWind::from_grib2(bytes)?;
+            let hours = hours_after_run
+                .unwrap_or_else(|| g.forecast_hours().first().copied().unwrap_or(0.0));
+            let origin = g.run_unix_s() + (hours * 3600.0).round() as i64;
+            Box::new(g.with_time_origin_unix_s(origin))
+        }
         #[cfg(not(feature = "grib"))]
         WindFormat::Gfs => {
+            let _ = hours_after_run;
             return Err(ScenarioError::Invalid(
                 "this build has no GRIB support (feature `grib`)".into(),
-            ))
+            ));
         }
     })
 }

@@ -181,3 +181,40 @@ fn a_bad_scenario_fails_naming_the_line() {
     assert!(err.contains(&format!("line {line}")), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn predict_runs_on_gfs_winds_named_by_the_scenario() {
+    let dir = std::env::temp_dir().join(format!("homeward-cli-gfs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(example()).unwrap();
+    let (start, end) = (
+        text.find("[wind]").unwrap(),
+        text.find("[uncertainty]").unwrap(),
+    );
+    let grib = shared_data("grib/gfs.t12z.pgrbf120.2p5deg.grib2");
+    let scenario = format!(
+        "{}[wind]\nsource = \"file\"\nformat = \"gfs\"\npath = {:?}\n\n{}",
+        &text[..start],
+        grib,
+        &text[end..]
+    )
+    .replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 3000.0");
+    let path = dir.join("gfs.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let doc = json_of(&homeward(&["predict", path.to_str().unwrap(), "--json"]));
+    let burst = features_of_kind(&doc, "burst")[0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap()
+        .clone();
+    // January westerlies over Colorado carry the balloon east during the ascent.
+    assert!(burst[0].as_f64().unwrap() > -104.0414 + 0.3, "{burst:?}");
+    assert!(
+        (features_of_kind(&doc, "deployment")[0]["properties"]["alt_m"]
+            .as_f64()
+            .unwrap()
+            - 3000.0)
+            .abs()
+            < 1e-3
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

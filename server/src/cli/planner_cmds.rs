@@ -12,6 +12,7 @@ use homeward_planner::output::{plan_geojson, prediction_geojson, trajectory_feat
 use homeward_planner::replay::{parse_from, predict_from_log, LogPrediction};
 use homeward_planner::scenario::Scenario;
 use homeward_planner::track::parse_nmea;
+use homeward_planner::waypoints::Objective;
 use homeward_planner::wind::WindField;
 use serde_json::json;
 
@@ -152,8 +153,11 @@ fn print_plan(s: &Scenario, plan: &Plan) {
         landing.area_m2() / 1e6
     );
     println!(
-        "waypoints   {:?}, {} waypoints, {:.0} s flying of {:.0} s descent",
-        plan.waypoints.objective,
+        "waypoints   {}, {} waypoints, {:.0} s flying of {:.0} s descent",
+        match plan.waypoints.objective {
+            Objective::LeastTime => "least time",
+            Objective::Flexibility => "flexibility",
+        },
         plan.waypoints.waypoints.len(),
         plan.waypoints.total_flying_time_s(),
         plan.waypoints
