@@ -72,6 +72,8 @@ pub struct Ui {
     pub replay_speed: f64,
     pub token: Option<String>,
     pub upload: Upload,
+    /// Uploads finished this session (successful or not).
+    pub uploads_done: u32,
     pub notice: String,
     pub now_ms: i64,
 }
@@ -105,6 +107,7 @@ impl Default for Ui {
             replay_speed: 10.0,
             token: session::token(),
             upload: Upload::default(),
+            uploads_done: 0,
             notice: String::new(),
             now_ms: 0,
         }
@@ -256,6 +259,7 @@ impl Reducible for Ui {
             }
             Action::UploadDone(r) => {
                 s.upload.running = false;
+                s.uploads_done += 1;
                 match r {
                     Ok(m) => {
                         s.upload.progress = 1.0;
@@ -412,6 +416,24 @@ fn apply_fix(s: &mut Shared, flight_id: i64, source: &str, fix: Fix) {
     }
 }
 
+/// Starts showing `flight_id` when it is newer than the shown flight and the console
+/// follows the newest (a flight can start with an autopilot status, before any fix).
+fn follow_if_newer(shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>, flight_id: i64) {
+    let load = {
+        let mut s = shared.borrow_mut();
+        let newer = s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id);
+        if newer && !s.loading {
+            s.loading = true;
+            true
+        } else {
+            false
+        }
+    };
+    if load {
+        wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+    }
+}
+
 fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>) {
     match msg {
         LiveMessage::Fix {
@@ -445,6 +467,8 @@ fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher
         LiveMessage::Status { flight_id, status } => {
             if shared.borrow().flight_id == Some(flight_id) {
                 dispatch.dispatch(Action::Status(status));
+            } else {
+                follow_if_newer(shared, dispatch, flight_id);
             }
         }
         LiveMessage::Prediction {

@@ -69,7 +69,7 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
             </button>
             if ui.token.is_some() { <button id="forget-token" onclick={forget}>{"forget token"}</button> }
             <progress id="mission-progress" max="1" value={up.progress.to_string()}></progress>
-            <div id="mission-result" data-ok={up.result.as_ref().map(|r| r.ok.to_string()).unwrap_or_default()}>
+            <div id="mission-result" data-uploads={ui.uploads_done.to_string()} data-ok={up.result.as_ref().map(|r| r.ok.to_string()).unwrap_or_default()}>
                 { &up.message }
                 if let Some(r) = &up.result {
                     { format!(" — {} frames, {} retries, {} read back", r.frames_sent, r.retries, r.read_back.len()) }
