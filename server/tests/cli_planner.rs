@@ -218,3 +218,22 @@ fn predict_runs_on_gfs_winds_named_by_the_scenario() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn plan_writes_the_mission_as_csv_ending_on_the_target() {
+    let dir = std::env::temp_dir().join(format!("homeward-cli-mission-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("mission.csv");
+    let out = homeward(&["plan", &example(), "--mission-csv", csv.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("lat_deg,lon_deg,alt_m"));
+    let last = lines.last().unwrap();
+    assert_eq!(last, "39.5450000,-103.1630000,1500.0");
+    std::fs::remove_dir_all(&dir).ok();
+}

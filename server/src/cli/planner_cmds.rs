@@ -52,6 +52,9 @@ pub enum PlannerCommand {
     Plan {
         /// Scenario TOML (see planner/scenarios/example.toml).
         scenario: PathBuf,
+        /// Also write the mission (lat_deg,lon_deg,alt_m per line) as CSV to this file.
+        #[arg(long)]
+        mission_csv: Option<PathBuf>,
         /// Print one GeoJSON FeatureCollection instead of a summary.
         #[arg(long)]
         json: bool,
@@ -74,7 +77,11 @@ pub fn run(cmd: PlannerCommand) -> anyhow::Result<()> {
             ..
         } => predict_log(&log, &from, descent_rate, json),
         PlannerCommand::Predict { .. } => bail!("give a scenario file or --log FLIGHT.nmea"),
-        PlannerCommand::Plan { scenario, json } => plan(&scenario, json),
+        PlannerCommand::Plan {
+            scenario,
+            mission_csv,
+            json,
+        } => plan(&scenario, mission_csv.as_deref(), json),
     }
 }
 
@@ -132,9 +139,19 @@ fn print_prediction(s: &Scenario, p: &Prediction) {
     }
 }
 
-fn plan(path: &Path, json: bool) -> anyhow::Result<()> {
+fn plan(path: &Path, mission_csv: Option<&Path>, json: bool) -> anyhow::Result<()> {
     let (scenario, wind) = load(path)?;
     let plan = plan_scenario(&scenario, wind.as_ref())?;
+    if let Some(out) = mission_csv {
+        let mut csv = String::from("lat_deg,lon_deg,alt_m\n");
+        for m in plan.mission() {
+            csv.push_str(&format!(
+                "{:.7},{:.7},{:.1}\n",
+                m.lat_deg, m.lon_deg, m.alt_m
+            ));
+        }
+        std::fs::write(out, csv).with_context(|| format!("writing {}", out.display()))?;
+    }
     if json {
         println!("{}", plan_geojson(&plan, scenario.plan.region_every));
     } else {
