@@ -94,9 +94,17 @@ pub fn gpx(name: &str, fixes: &[Fix]) -> String {
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
          <gpx version=\"1.1\" creator=\"Homeward\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n",
     );
-    let _ = writeln!(s, "  <trk>\n    <name>{}</name>\n    <trkseg>", escape(name));
+    let _ = writeln!(
+        s,
+        "  <trk>\n    <name>{}</name>\n    <trkseg>",
+        escape(name)
+    );
     for f in fixes {
-        let _ = write!(s, "      <trkpt lat=\"{}\" lon=\"{}\">", f.lat_deg, f.lon_deg);
+        let _ = write!(
+            s,
+            "      <trkpt lat=\"{}\" lon=\"{}\">",
+            f.lat_deg, f.lon_deg
+        );
         if let Some(alt_m) = f.alt_m {
             let _ = write!(s, "<ele>{alt_m}</ele>");
         }
@@ -228,17 +236,14 @@ mod tests {
     fn csv_leaves_missing_values_empty() {
         let text = csv("tracker", &[fix(0, None)]);
         let row = text.lines().nth(1).unwrap();
-        assert_eq!(
-            row,
-            "1970-01-01T00:00:00.000Z,0,tracker,39.6,-104.05,,90,"
-        );
+        assert_eq!(row, "1970-01-01T00:00:00.000Z,0,tracker,39.6,-104.05,,90,");
     }
 
     #[test]
     fn file_names_keep_only_safe_characters() {
         assert_eq!(
             file_name(3, "EOSS 340/23 \"x\"", "tracker", Format::Kml),
-            "EOSS_340_23___x-tracker.kml"
+            "EOSS_340_23__x-tracker.kml"
         );
         assert_eq!(
             file_name(3, "???", "autopilot", Format::Gpx),

@@ -14,14 +14,14 @@ use crate::export::{self, Format};
 use crate::store::TrackQuery;
 
 pub fn router() -> Router<AppState> {
-    Format::ALL
-        .into_iter()
-        .fold(Router::new(), |r, format| {
-            r.route(
-                &format!("/flights/{{id}}/export.{}", format.extension()),
-                export_route(format),
-            )
-        })
+    Router::new()
+        .route("/flights/{id}/export.gpx", export_route(Format::Gpx))
+        .route("/flights/{id}/export.kml", export_route(Format::Kml))
+        .route("/flights/{id}/export.csv", export_route(Format::Csv))
+        .route(
+            "/flights/{id}/export.geojson",
+            export_route(Format::GeoJson),
+        )
 }
 
 #[derive(Debug, Deserialize)]

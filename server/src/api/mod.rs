@@ -1,9 +1,12 @@
 //! The HTTP API and the console's static files, one router per concern.
 
 mod error;
+mod exports;
 mod flights;
 mod live;
 mod mission;
+mod openapi;
+mod replay;
 mod system;
 
 use std::path::Path;
@@ -41,7 +44,10 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
     let console = ServeDir::new(static_dir).fallback(ServeFile::new(static_dir.join("index.html")));
     let api = flights::router()
         .merge(live::router())
+        .merge(exports::router())
         .merge(mission::router())
+        .merge(replay::router())
+        .merge(openapi::router())
         .merge(system::router())
         .fallback(error::not_found)
         .layer(axum::middleware::from_fn_with_state(

@@ -1,6 +1,7 @@
 //! The `homeward` subcommands other than serving: thin file-in/file-out glue over the
 //! planner and the simulator. Each module owns its subcommands.
 
+pub mod import_cmd;
 pub mod planner_cmds;
 pub mod sim_cmds;
 
@@ -12,11 +13,14 @@ pub enum ToolCommand {
     Planner(planner_cmds::PlannerCommand),
     #[command(flatten)]
     Sim(sim_cmds::SimCommand),
+    /// Import a recorded flight (NMEA log, MAVLink tlog, our CSV/GeoJSON export) as a new flight.
+    Import(import_cmd::ImportArgs),
 }
 
 pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
     match cmd {
         ToolCommand::Planner(c) => planner_cmds::run(c),
         ToolCommand::Sim(c) => sim_cmds::run(c),
+        ToolCommand::Import(a) => import_cmd::run(a),
     }
 }

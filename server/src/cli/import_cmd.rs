@@ -1,0 +1,45 @@
+//! `homeward import FILE`: a recorded flight (NMEA log, MAVLink tlog, our CSV or GeoJSON
+//! export) becomes a new flight in the store, ready to be viewed, exported or replayed.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::import;
+use crate::store::Store;
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The file: .nmea/.txt (raw NMEA), .tlog (MAVLink), .csv or .geojson (our exports).
+    pub file: PathBuf,
+    /// Folder of the flight store [default: data].
+    #[arg(long, env = "HOMEWARD_DATA_DIR", default_value = "data")]
+    pub data_dir: PathBuf,
+    /// Name of the new flight [default: the file name without extension].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: ImportArgs) -> anyhow::Result<()> {
+    let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
+    let summary = runtime.block_on(async {
+        let store = Store::open(&a.data_dir).await?;
+        import::import_file(&store, &a.file, a.name.clone()).await
+    })?;
+    if a.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!(
+            "imported {} as flight {}: {} records, {} fixes",
+            a.file.display(),
+            summary.flight_id,
+            summary.records,
+            summary.fixes
+        );
+    }
+    Ok(())
+}

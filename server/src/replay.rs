@@ -1,0 +1,376 @@
+//! Replay: a stored flight's raw records played again through the link codecs and onto the
+//! live stream, paced by their arrival times at 1×–100×, with pause and seek. Nothing is
+//! stored again: the flight's records are already on disk, and a replay only re-decodes them.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use homeward_wire::{FlightEvent, JobProgress, LiveMessage, ReplayControl, ReplayState};
+use tokio::sync::Notify;
+use tokio::time::Instant;
+
+use crate::import::ExportCodec;
+use crate::links::autopilot::MavlinkCodec;
+use crate::links::codec::Codec;
+use crate::links::runner::publish;
+use crate::links::tracker::NmeaCodec;
+use crate::links::{autopilot, tracker};
+use crate::live::Hub;
+use crate::store::{Ingested, Observation, Store, Stored};
+
+pub const MIN_SPEED: f64 = 1.0;
+pub const MAX_SPEED: f64 = 100.0;
+/// How often a playing replay reports its position to consoles.
+const STATE_EVERY: Duration = Duration::from_secs(1);
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error("speed {0} is outside {MIN_SPEED}..{MAX_SPEED}")]
+    BadSpeed(f64),
+    #[error("position_ms {position_ms} is outside 0..{duration_ms} (the flight's length)")]
+    BadPosition { position_ms: i64, duration_ms: i64 },
+    #[error("flight {0} has no raw records to replay")]
+    NoRecords(i64),
+    #[error("no replay of flight {0} is running")]
+    NotRunning(i64),
+    #[error(transparent)]
+    Store(#[from] anyhow::Error),
+}
+
+/// One raw record of the flight, in replay order.
+struct Record {
+    /// Milliseconds after the flight's first record.
+    position_ms: i64,
+    received_at_ms: i64,
+    link: &'static str,
+    data: Vec<u8>,
+}
+
+/// What the control requests have asked for; the player task follows it.
+#[derive(Debug)]
+struct Controls {
+    playing: bool,
+    speed: f64,
+    /// Position of the last record played (or sought to).
+    position_ms: i64,
+    duration_ms: i64,
+    seek_to: Option<i64>,
+    stopped: bool,
+}
+
+struct Player {
+    flight_id: i64,
+    controls: Mutex<Controls>,
+    wake: Notify,
+}
+
+impl Player {
+    fn state(&self) -> ReplayState {
+        let c = self.lock();
+        ReplayState {
+            flight_id: self.flight_id,
+            playing: c.playing,
+            speed: c.speed,
+            position_ms: c.position_ms,
+            duration_ms: c.duration_ms,
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Controls> {
+        // A poisoned lock only means a panic elsewhere; the controls are still coherent.
+        self.controls.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// The replays in progress, at most one per flight.
+#[derive(Clone, Default)]
+pub struct Replays {
+    players: Arc<tokio::sync::Mutex<HashMap<i64, Arc<Player>>>>,
+}
+
+impl Replays {
+    /// Applies one control request, starting a (paused) replay of the flight if there is none,
+    /// and returns the resulting state, which is also pushed to consoles.
+    pub async fn control(
+        &self,
+        store: &Store,
+        hub: &Hub,
+        flight_id: i64,
+        control: ReplayControl,
+    ) -> Result<ReplayState, ReplayError> {
+        if let ReplayControl::Play { speed } = control {
+            if !(MIN_SPEED..=MAX_SPEED).contains(&speed) {
+                return Err(ReplayError::BadSpeed(speed));
+            }
+        }
+        let mut players = self.players.lock().await;
+        if let ReplayControl::Stop = control {
+            let player = players
+                .remove(&flight_id)
+                .ok_or(ReplayError::NotRunning(flight_id))?;
+            {
+                let mut c = player.lock();
+                c.stopped = true;
+                c.playing = false;
+            }
+            player.wake.notify_one();
+            let state = player.state();
+            push_state(hub, &state, "cancelled");
+            return Ok(state);
+        }
+        let player = match players.get(&flight_id) {
+            Some(p) => p.clone(),
+            None => {
+                let records = load(store, flight_id).await?;
+                let duration_ms = records.last().map_or(0, |r| r.position_ms);
+                let player = Arc::new(Player {
+                    flight_id,
+                    controls: Mutex::new(Controls {
+                        playing: false,
+                        speed: MIN_SPEED,
+                        position_ms: 0,
+                        duration_ms,
+                        seek_to: None,
+                        stopped: false,
+                    }),
+                    wake: Notify::new(),
+                });
+                tokio::spawn(play(player.clone(), records, hub.clone()));
+                players.insert(flight_id, player.clone());
+                player
+            }
+        };
+        {
+            let mut c = player.lock();
+            match control {
+                ReplayControl::Play { speed } => {
+                    if c.position_ms >= c.duration_ms && c.seek_to.is_none() {
+                        // Played to the end: play again from the start.
+                        c.seek_to = Some(0);
+                        c.position_ms = 0;
+                    }
+                    c.playing = true;
+                    c.speed = speed;
+                }
+                ReplayControl::Pause => c.playing = false,
+                ReplayControl::Seek { position_ms } => {
+                    if !(0..=c.duration_ms).contains(&position_ms) {
+                        return Err(ReplayError::BadPosition {
+                            position_ms,
+                            duration_ms: c.duration_ms,
+                        });
+                    }
+                    c.seek_to = Some(position_ms);
+                    c.position_ms = position_ms;
+                }
+                ReplayControl::Stop => {}
+            }
+        }
+        player.wake.notify_one();
+        let state = player.state();
+        push_state(
+            hub,
+            &state,
+            if state.playing { "running" } else { "paused" },
+        );
+        Ok(state)
+    }
+}
+
+/// The flight's raw records from every link, merged by arrival time.
+async fn load(store: &Store, flight_id: i64) -> Result<Vec<Record>, ReplayError> {
+    let mut records = Vec::new();
+    for link in [tracker::LINK, autopilot::LINK] {
+        for (received_at_ms, data) in store.raw_records(flight_id, link).await? {
+            records.push(Record {
+                position_ms: 0,
+                received_at_ms,
+                link,
+                data,
+            });
+        }
+    }
+    // Stable: records of one link keep their stored order among equal times.
+    records.sort_by_key(|r| r.received_at_ms);
+    let first = records
+        .first()
+        .ok_or(ReplayError::NoRecords(flight_id))?
+        .received_at_ms;
+    for r in &mut records {
+        r.position_ms = r.received_at_ms - first;
+    }
+    Ok(records)
+}
+
+/// A replay is reported as a background job of kind `replay`, keyed by the flight
+/// (`job_id` = −flight id, so it never collides with numbered jobs), its state in `result`.
+fn push_state(hub: &Hub, state: &ReplayState, job_state: &str) {
+    let progress = if state.duration_ms > 0 {
+        state.position_ms as f64 / state.duration_ms as f64
+    } else {
+        1.0
+    };
+    hub.publish(&LiveMessage::Job {
+        job: JobProgress {
+            job_id: -state.flight_id,
+            kind: "replay".into(),
+            state: job_state.into(),
+            progress,
+            message: format!(
+                "replay of flight {} at {}×, {:.0} s of {:.0} s",
+                state.flight_id,
+                state.speed,
+                state.position_ms as f64 / 1000.0,
+                state.duration_ms as f64 / 1000.0
+            ),
+            result: serde_json::to_value(state).ok(),
+        },
+    });
+}
+
+/// One decoder per link, fresh at the start and after every seek, chosen as the records
+/// were written: our own export rows, or the link's own protocol.
+struct Decoders {
+    tracker: Box<dyn Codec>,
+    autopilot: Box<dyn Codec>,
+}
+
+impl Decoders {
+    fn new(records: &[Record]) -> Self {
+        let exported = |link: &str| {
+            records
+                .iter()
+                .find(|r| r.link == link)
+                .is_some_and(|r| ExportCodec::recognises(&r.data))
+        };
+        let tracker: Box<dyn Codec> = if exported(tracker::LINK) {
+            Box::new(ExportCodec::default())
+        } else {
+            Box::new(NmeaCodec::new())
+        };
+        let autopilot: Box<dyn Codec> = if exported(autopilot::LINK) {
+            Box::new(ExportCodec::default())
+        } else {
+            // No one listens for replayed frames: the mission protocol talks to the real link.
+            Box::new(MavlinkCodec::new(tokio::sync::broadcast::channel(1).0))
+        };
+        Self { tracker, autopilot }
+    }
+
+    fn decode(&mut self, r: &Record, out: &mut Vec<Ingested>) {
+        let codec = if r.link == tracker::LINK {
+            &mut self.tracker
+        } else {
+            &mut self.autopilot
+        };
+        codec.feed(&r.data, r.received_at_ms, out);
+    }
+}
+
+/// Plays the records as the controls say until stopped.
+async fn play(player: Arc<Player>, records: Vec<Record>, hub: Hub) {
+    let mut decoders = Decoders::new(&records);
+    let mut next = 0;
+    // Wall-clock instant at which the replay stood at a position; redrawn on every control.
+    let mut anchor: Option<(Instant, i64)> = None;
+    let mut last_report = Instant::now();
+    loop {
+        let (playing, speed, position_ms) = {
+            let mut c = player.lock();
+            if c.stopped {
+                return;
+            }
+            if let Some(p) = c.seek_to.take() {
+                next = records.partition_point(|r| r.position_ms < p);
+                decoders = Decoders::new(&records);
+                anchor = None;
+            }
+            if c.playing && next >= records.len() {
+                c.playing = false;
+                c.position_ms = c.duration_ms;
+                drop(c);
+                push_state(&hub, &player.state(), "done");
+                continue;
+            }
+            (c.playing, c.speed, c.position_ms)
+        };
+        if !playing {
+            anchor = None;
+            player.wake.notified().await;
+            continue;
+        }
+        let (t0, p0) = *anchor.get_or_insert((Instant::now(), position_ms));
+        let wall = |position: i64| {
+            t0 + Duration::from_secs_f64((position - p0).max(0) as f64 / 1000.0 / speed)
+        };
+        tokio::select! {
+            _ = tokio::time::sleep_until(wall(records[next].position_ms)) => {
+                let now_position = p0 + (t0.elapsed().as_secs_f64() * 1000.0 * speed) as i64;
+                let mut batch = Batch::default();
+                while next < records.len() && records[next].position_ms <= now_position {
+                    batch.add(&mut decoders, &records[next]);
+                    next += 1;
+                }
+                batch.publish(&hub, player.flight_id);
+                player.lock().position_ms = records[next - 1].position_ms;
+                if last_report.elapsed() >= STATE_EVERY {
+                    last_report = Instant::now();
+                    push_state(&hub, &player.state(), "running");
+                }
+            }
+            _ = player.wake.notified() => anchor = None,
+        }
+    }
+}
+
+/// What the records played at one instant decoded to, per link.
+#[derive(Default)]
+struct Batch {
+    tracker: Vec<Ingested>,
+    autopilot: Vec<Ingested>,
+}
+
+impl Batch {
+    fn add(&mut self, decoders: &mut Decoders, r: &Record) {
+        let out = if r.link == tracker::LINK {
+            &mut self.tracker
+        } else {
+            &mut self.autopilot
+        };
+        decoders.decode(r, out);
+    }
+
+    fn publish(self, hub: &Hub, flight_id: i64) {
+        for (link, records) in [
+            (tracker::LINK, self.tracker),
+            (autopilot::LINK, self.autopilot),
+        ] {
+            if !records.is_empty() {
+                publish(hub, flight_id, link, replayed(flight_id, records));
+            }
+        }
+    }
+}
+
+/// Decoded records shaped as the store returns them after an ingest, without storing them.
+/// Replayed events carry id 0: they are re-decoded, not new rows.
+fn replayed(flight_id: i64, records: Vec<Ingested>) -> Stored {
+    let mut stored = Stored::default();
+    for r in records {
+        for o in r.observations {
+            match o {
+                Observation::Fix(f) => stored.fixes.push(f),
+                Observation::Status(s) => stored.statuses.push(s),
+                Observation::Event { kind, message } => stored.events.push(FlightEvent {
+                    id: 0,
+                    flight_id,
+                    time_ms: r.received_at_ms,
+                    kind,
+                    message,
+                }),
+            }
+        }
+    }
+    stored
+}
