@@ -4,7 +4,7 @@
 
 use crate::gps::{Fix, FixFault, Gps, GpsEvent};
 use crate::guidance::{
-    open_loop_steer_deg, servo_us, Guidance, GuidanceInputs, GuidanceOutputs, Waypoint,
+    open_loop_steer_deg, servo_us, Guidance, GuidanceInputs, GuidanceOutputs, Nav, Waypoint,
 };
 use crate::params::{Param, ParamError, Params};
 use crate::phase::{Phase, PhaseMachine, Transition};
@@ -214,6 +214,25 @@ impl Autopilot {
             self.events.push(Event::HomeSet);
         }
         let ground_alt_m = self.home.map(|h| h.alt_m).unwrap_or(0.0);
+        // Navigate, let the phase logic decide on this fix, then steer for the resulting phase
+        // (so e.g. the spiral starts on the very fix that entered the capture circle).
+        let mut guidance = core::mem::take(&mut self.guidance);
+        let nav = match self.route() {
+            [] => None,
+            route => Some(guidance.navigate(&fix.pos, fix.alt_m, route, &self.params)),
+        };
+        if let Some(seq) = nav.and_then(|n| n.reached) {
+            self.events.push(Event::WaypointReached(seq));
+        }
+        let transition = self.phases.on_fix(
+            fix,
+            nav.as_ref().unwrap_or(&Nav::NOWHERE),
+            ground_alt_m,
+            &self.params,
+        );
+        if let Some(t) = transition {
+            self.on_transition(t, fix.time_ms);
+        }
         let command = self.phases.steer_command(true);
         let inputs = GuidanceInputs {
             time_ms: fix.time_ms,
@@ -223,47 +242,14 @@ impl Autopilot {
             ground_speed_mps: fix.ground_speed_mps,
             command,
         };
-        let mut guidance = core::mem::take(&mut self.guidance);
-        let nav = match self.route() {
-            [] => None,
-            route => Some(guidance.step(&inputs, route, &self.params)),
-        };
+        let out = nav.map(|n| guidance.steer(&n, &inputs, &self.params));
         self.guidance = guidance;
-        if let Some(n) = &nav {
-            if let Some(seq) = n.reached {
-                self.events.push(Event::WaypointReached(seq));
-            }
-            self.servo_us = n.servo_us;
-        } else {
-            self.servo_us = servo_us(open_loop_steer_deg(command, &self.params), &self.params);
-        }
-        let nav_or_far = nav.unwrap_or(GuidanceOutputs {
-            waypoint_index: 0,
-            reached: None,
-            bearing_deg: 0.0,
-            distance_m: f32::MAX,
-            heading_error_deg: 0.0,
-            steer_deg: 0.0,
-            servo_us: self.servo_us,
-            on_target: false,
-            in_target_capture: false,
-            integrator_deg: 0.0,
-        });
-        if let Some(t) = self
-            .phases
-            .on_fix(fix, &nav_or_far, ground_alt_m, &self.params)
-        {
-            self.on_transition(t, fix.time_ms);
-            // The new phase's command applies from this fix on (e.g. spiral at capture).
-            let cmd = self.phases.steer_command(true);
-            if cmd != command {
-                self.servo_us = match (cmd, &nav) {
-                    (crate::guidance::SteerCommand::Seek, Some(n)) => n.servo_us,
-                    _ => servo_us(open_loop_steer_deg(cmd, &self.params), &self.params),
-                };
-            }
-        }
-        self.last_nav = nav;
+        self.servo_us = match &out {
+            Some(o) => o.servo_us,
+            // No route: only the open-loop commands make sense.
+            None => servo_us(open_loop_steer_deg(command, &self.params), &self.params),
+        };
+        self.last_nav = out;
     }
 
     fn on_transition(&mut self, t: Transition, now_ms: u32) {
@@ -530,6 +516,38 @@ mod tests {
         let out = ap.tick(18_001, &mut e);
         assert!(!ap.gps_ok());
         assert_eq!(out.servo_us, 1600, "SAFE_STEER 5° of 25° → 1500 + 100 µs");
+    }
+
+    #[test]
+    fn the_spiral_starts_on_the_fix_that_enters_the_capture_circle() {
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        let target = GeoPoint::from_deg(36.2, -97.1);
+        ap.set_home(
+            Waypoint {
+                pos: target,
+                alt_m: 300.0,
+            },
+            &mut e,
+        );
+        ap.phases = PhaseMachine::new();
+        assert!(ap.command_cutdown(0));
+        let far = GeoPoint::from_deg(36.1, -97.1);
+        for k in 0..7 {
+            ap.step_fix(&fix(k, far, 20000.0 - 50.0 * k as f32, -50.0, 0.0));
+        }
+        assert!(ap.command_deploy(7000));
+        for k in 8..14 {
+            ap.step_fix(&fix(k, far, 10000.0 - 5.0 * k as f32, -5.0, 0.0));
+        }
+        // The fix that ends DEPLOY already steers: flying north straight at the target → trim.
+        assert_eq!(ap.phase(), Phase::Control);
+        assert_eq!(ap.outputs(14_000).servo_us, 1500);
+        // Flying west 10 m south of the target: inside 15.24 m → SPIRAL, full right at once.
+        let near = GeoPoint::from_deg(36.2 - 10.0 / 111_195.0, -97.1);
+        ap.step_fix(&fix(14, near, 9900.0, -5.0, 270.0));
+        assert_eq!(ap.phase(), Phase::Spiral);
+        assert_eq!(ap.outputs(14_500).servo_us, 2000);
     }
 
     #[test]

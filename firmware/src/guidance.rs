@@ -68,6 +68,35 @@ pub struct GuidanceOutputs {
     pub integrator_deg: f32,
 }
 
+/// Position relative to the route, before any steering decision (the phase logic needs it
+/// to pick the steering command).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nav {
+    /// Index of the active waypoint after sequencing.
+    pub waypoint_index: u16,
+    /// The waypoint passed in this step (by capture or by altitude), if any.
+    pub reached: Option<u16>,
+    /// Great-circle initial bearing to the active waypoint, [0, 360).
+    pub bearing_deg: f32,
+    pub distance_m: f32,
+    /// The active waypoint is the last one (the target).
+    pub on_target: bool,
+    /// Inside CAPTURE_M of the target: the spiral-mode condition.
+    pub in_target_capture: bool,
+}
+
+impl Nav {
+    /// What the phase logic sees with no route at all (no mission, no home yet).
+    pub const NOWHERE: Nav = Nav {
+        waypoint_index: 0,
+        reached: None,
+        bearing_deg: 0.0,
+        distance_m: f32::MAX,
+        on_target: false,
+        in_target_capture: false,
+    };
+}
+
 /// Guidance state: the active waypoint and the PI integrator.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Guidance {
@@ -97,30 +126,37 @@ impl Guidance {
         self.active
     }
 
-    /// One step. `route` must not be empty (the caller substitutes the home point).
-    pub fn step(
-        &mut self,
-        inp: &GuidanceInputs,
-        route: &[Waypoint],
-        p: &Params,
-    ) -> GuidanceOutputs {
+    /// Where we are relative to the route: sequences the active waypoint (by capture radius
+    /// and altitude) and returns the leg to it. `route` must not be empty.
+    pub fn navigate(&mut self, pos: &GeoPoint, alt_m: f32, route: &[Waypoint], p: &Params) -> Nav {
         let capture_m = p.get(Param::CaptureM);
         let last = route.len().saturating_sub(1) as u16;
         if self.active > last {
             self.active = last;
         }
         let mut reached = None;
-        let mut l = leg(&inp.pos, &route[self.active as usize].pos);
+        let mut l = leg(pos, &route[self.active as usize].pos);
         while self.active < last {
             let wp = &route[self.active as usize];
-            if l.distance_m > capture_m && inp.alt_m >= wp.alt_m {
+            if l.distance_m > capture_m && alt_m >= wp.alt_m {
                 break;
             }
             reached = Some(self.active);
             self.active += 1;
-            l = leg(&inp.pos, &route[self.active as usize].pos);
+            l = leg(pos, &route[self.active as usize].pos);
         }
+        Nav {
+            waypoint_index: self.active,
+            reached,
+            bearing_deg: l.bearing_deg,
+            distance_m: l.distance_m,
+            on_target: self.active == last,
+            in_target_capture: self.active == last && l.distance_m <= capture_m,
+        }
+    }
 
+    /// The steering law for `inp.command` along `nav` (PI on the heading error for `Seek`).
+    pub fn steer(&mut self, nav: &Nav, inp: &GuidanceInputs, p: &Params) -> GuidanceOutputs {
         let dt_s = match self.last_ms {
             Some(t) => inp.time_ms.wrapping_sub(t).min(MAX_DT_MS) as f32 * 1e-3,
             None => 0.0,
@@ -130,7 +166,7 @@ impl Guidance {
         let steer_max = p.get(Param::SteerMax);
         let course_valid = inp.ground_speed_mps >= p.get(Param::MinGsMps);
         let heading_error_deg = if course_valid {
-            wrap_180(l.bearing_deg - inp.course_deg)
+            wrap_180(nav.bearing_deg - inp.course_deg)
         } else {
             0.0
         };
@@ -154,17 +190,29 @@ impl Guidance {
         };
 
         GuidanceOutputs {
-            waypoint_index: self.active,
-            reached,
-            bearing_deg: l.bearing_deg,
-            distance_m: l.distance_m,
+            waypoint_index: nav.waypoint_index,
+            reached: nav.reached,
+            bearing_deg: nav.bearing_deg,
+            distance_m: nav.distance_m,
             heading_error_deg,
             steer_deg,
             servo_us: servo_us(steer_deg, p),
-            on_target: self.active == last,
-            in_target_capture: self.active == last && l.distance_m <= capture_m,
+            on_target: nav.on_target,
+            in_target_capture: nav.in_target_capture,
             integrator_deg: self.integrator_deg,
         }
+    }
+
+    /// One whole step: `navigate` then `steer`. `route` must not be empty (the caller
+    /// substitutes the home point).
+    pub fn step(
+        &mut self,
+        inp: &GuidanceInputs,
+        route: &[Waypoint],
+        p: &Params,
+    ) -> GuidanceOutputs {
+        let nav = self.navigate(&inp.pos, inp.alt_m, route, p);
+        self.steer(&nav, inp, p)
     }
 }
 

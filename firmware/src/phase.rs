@@ -4,7 +4,7 @@
 //! so the caller can log it (STATUSTEXT) and fire relays.
 
 use crate::gps::Fix;
-use crate::guidance::{GuidanceOutputs, SteerCommand};
+use crate::guidance::{Nav, SteerCommand};
 use crate::params::{Param, Params};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -160,7 +160,7 @@ impl PhaseMachine {
     pub fn on_fix(
         &mut self,
         fix: &Fix,
-        nav: &GuidanceOutputs,
+        nav: &Nav,
         ground_alt_m: f32,
         p: &Params,
     ) -> Option<Transition> {
@@ -262,18 +262,14 @@ mod tests {
         }
     }
 
-    fn nav(distance_m: f32, in_capture: bool) -> GuidanceOutputs {
-        GuidanceOutputs {
+    fn nav(distance_m: f32, in_capture: bool) -> Nav {
+        Nav {
             waypoint_index: 0,
             reached: None,
             bearing_deg: 0.0,
             distance_m,
-            heading_error_deg: 0.0,
-            steer_deg: 0.0,
-            servo_us: 1500,
             on_target: true,
             in_target_capture: in_capture,
-            integrator_deg: 0.0,
         }
     }
 
@@ -286,7 +282,7 @@ mod tests {
         }
     }
 
-    fn far() -> GuidanceOutputs {
+    fn far() -> Nav {
         nav(5000.0, false)
     }
 
