@@ -134,3 +134,56 @@ fn montecarlo_json_summary_reports_runs_and_cep() {
         serde_json::from_str(&std::fs::read_to_string(&geo).unwrap()).unwrap();
     assert_eq!(g["features"].as_array().unwrap().len(), 21);
 }
+
+#[test]
+fn montecarlo_flies_a_wind_profile_from_csv() {
+    let dir = std::env::temp_dir().join(format!("homeward-cli-wind-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let wind = dir.join("wind.csv");
+    std::fs::write(
+        &wind,
+        "alt_m,speed_mps,direction_deg\n0,2,270\n4000,6,270\n",
+    )
+    .unwrap();
+    let out = homeward(&[
+        "montecarlo",
+        "--runs",
+        "10",
+        "--deploy-error-m",
+        "0",
+        "--wind-csv",
+        wind.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["runs"], 10);
+    // Light wind and no release error: every run gets back near the target.
+    assert!(v["max_miss_m"].as_f64().unwrap() < 1000.0, "{v}");
+}
+
+#[test]
+fn montecarlo_names_the_line_of_a_broken_wind_file() {
+    let dir = std::env::temp_dir().join(format!("homeward-cli-badwind-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let wind = dir.join("wind.csv");
+    std::fs::write(
+        &wind,
+        "alt_m,speed_mps,direction_deg\n0,2,270\n100,fast,270\n",
+    )
+    .unwrap();
+    let out = homeward(&[
+        "montecarlo",
+        "--runs",
+        "2",
+        "--wind-csv",
+        wind.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 3"), "{err}");
+}

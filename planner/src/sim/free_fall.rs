@@ -77,7 +77,10 @@ mod tests {
         // Vt scales as 1/√ρ.
         let expected_fps = 160.57 * (1.19958f64 / 1.225).sqrt();
         let got_fps = f.sink_mps / 0.3048;
-        assert!((got_fps - expected_fps).abs() < 0.1, "{got_fps} vs {expected_fps}");
+        assert!(
+            (got_fps - expected_fps).abs() < 0.1,
+            "{got_fps} vs {expected_fps}"
+        );
         assert!((f.pos.y - 3.0 * f.t_s).abs() < 1e-6);
     }
 }

@@ -55,33 +55,6 @@ impl LayeredWind {
         Self::from_speed_dir(ground_alt_m, 1000.0 * FT, &speeds, &dirs)
     }
 
-    /// Every layer's speed changed by `speed_bias_mps` (not below 0) and its direction
-    /// turned clockwise by `turn_deg`: one draw of the thesis's wind error.
-    pub fn perturbed(&self, speed_bias_mps: f64, turn_deg: f64) -> Self {
-        let (s, c) = turn_deg.to_radians().sin_cos();
-        let layers = self
-            .layers
-            .iter()
-            .map(|w| {
-                let speed = w.east_mps.hypot(w.north_mps);
-                let k = if speed > 0.0 {
-                    (speed + speed_bias_mps).max(0.0) / speed
-                } else {
-                    0.0
-                };
-                // Clockwise (compass) rotation of the (east, north) vector.
-                Wind {
-                    east_mps: k * (w.east_mps * c + w.north_mps * s),
-                    north_mps: k * (w.north_mps * c - w.east_mps * s),
-                }
-            })
-            .collect();
-        Self {
-            layers,
-            ..self.clone()
-        }
-    }
-
     fn layer_at(&self, alt_m: f64) -> Wind {
         let i = ((alt_m - self.base_alt_m) / self.thickness_m).floor();
         let i = if i < 0.0 {
@@ -121,13 +94,5 @@ mod tests {
         assert!((speed(5.5 * 1000.0 * FT) - 60.0).abs() < 1e-9);
         assert!((speed(20_000.0) - 18.0).abs() < 1e-9);
         assert!((speed(-10.0) - 8.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn perturbation_adds_speed_and_turns_clockwise() {
-        let w = LayeredWind::from_speed_dir(0.0, 100.0, &[10.0], &[270.0]).perturbed(2.0, 90.0);
-        let v = w.wind_at(0.0, 0.0, 0.0, 0.0);
-        // Blowing east, turned 90° clockwise: blowing south, 12 m/s.
-        assert!(v.east_mps.abs() < 1e-9 && (v.north_mps + 12.0).abs() < 1e-9);
     }
 }

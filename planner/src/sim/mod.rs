@@ -21,6 +21,7 @@ pub mod gps;
 pub mod kinematic;
 pub mod layered_wind;
 pub mod montecarlo;
+pub mod perturbed_wind;
 pub mod random;
 pub mod scenario;
 pub mod sitl;

@@ -8,6 +8,7 @@ use super::descent::Descent;
 use super::free_fall::FreeFall;
 use super::geo::LocalFrame;
 use super::kinematic::{Kinematic, KinematicParams};
+use super::perturbed_wind::PerturbedWind;
 use super::random::{in_disc, run_rng, uniform};
 use super::scenario::{FinalApproach, ModelKind, Scenario};
 use super::sitl::fly;
@@ -111,7 +112,7 @@ pub fn fly_one(
     let turn = uniform(&mut rng, -u.wind_dir_deg, u.wind_dir_deg);
     let (dn, de) = in_disc(&mut rng, u.deploy_radius_m);
     let airspeed_err = uniform(&mut rng, u.airspeed_min_mps, u.airspeed_max_mps);
-    let wind = scenario.wind.perturbed(speed_bias, turn);
+    let wind = PerturbedWind::new(&*scenario.wind, speed_bias, turn);
     let release = Vec3::new(
         plan.release_north_m + dn,
         plan.release_east_m + de,

@@ -8,11 +8,12 @@ use super::free_fall::FreeFall;
 use super::geo::LocalFrame as Frame;
 use super::geo::LocalFrame;
 use super::kinematic::KinematicParams;
-use super::layered_wind::{LayeredWind, MPH};
+use super::layered_wind::{LayeredWind, FT, MPH};
 use super::sitl::SitlConfig;
 use crate::atmosphere::density_clamped_kg_m3;
 use crate::wind::WindField;
 use homeward_firmware::params::Params;
+use std::sync::Arc;
 
 /// Which vehicle model flies the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,8 +65,11 @@ impl Uncertainty {
     }
 }
 
+/// A forecast wind shared by the threads of an ensemble.
+pub type SharedWind = Arc<dyn WindField + Send + Sync>;
+
 /// Everything one ensemble of descents shares.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Scenario {
     pub airframe: Airframe,
     /// The target is the frame origin.
@@ -73,8 +77,11 @@ pub struct Scenario {
     /// Ground (and target) altitude MSL.
     pub ground_alt_m: f64,
     pub deploy_alt_m: f64,
-    /// The forecast; each run flies a perturbed copy.
-    pub wind: LayeredWind,
+    /// The forecast (any wind field: the thesis profile, a sounding, GFS); each run
+    /// flies it through its own [`super::perturbed_wind::PerturbedWind`].
+    pub wind: SharedWind,
+    /// Height of the route's stages: one waypoint per stage boundary.
+    pub stage_m: f64,
     pub uncertainty: Uncertainty,
     pub sitl: SitlConfig,
     pub model: ModelKind,
@@ -110,7 +117,8 @@ impl Scenario {
             frame: LocalFrame::new(40.0, -88.0),
             ground_alt_m: 0.0,
             deploy_alt_m: 3000.0,
-            wind: LayeredWind::thesis_profile(0.0),
+            wind: Arc::new(LayeredWind::thesis_profile(0.0)),
+            stage_m: 1000.0 * FT,
             uncertainty: Uncertainty::thesis(),
             sitl: SitlConfig::default(),
             model: ModelKind::Kinematic,
@@ -145,12 +153,13 @@ impl Scenario {
         };
         let frame: Frame = self.frame;
         while fall.pos.z > self.deploy_alt_m {
-            fall.step(&self.wind, &frame);
+            fall.step(&*self.wind, &frame);
         }
         (n - fall.pos.x, e - fall.pos.y)
     }
 
-    /// The route flown: one waypoint per wind layer boundary below the deployment, where
+    /// The route flown: one waypoint per stage boundary (every `stage_m` above the
+    /// ground, the thesis's 1000 ft steps) below the deployment, where
     /// the air mass the parafoil was deployed into will be when it sinks through that
     /// boundary, ending at the target. Riding with the air keeps the target in the middle
     /// of the reachable set all the way down, instead of arriving over it high up and
@@ -159,8 +168,8 @@ impl Scenario {
         let (mut n, mut e) = self.planned_deployment(kin);
         let mut route = Vec::new();
         let mut z = self.deploy_alt_m;
-        let base = self.wind.base_alt_m;
-        let dz = self.wind.thickness_m;
+        let base = self.ground_alt_m;
+        let dz = self.stage_m;
         loop {
             // The next layer boundary strictly below z, but not below the ground.
             let below = base + (((z - base) / dz) * (1.0 - 1e-12) - 1e-9).floor() * dz;

@@ -88,6 +88,10 @@ pub enum SimCommand {
         /// Below FINAL_AGL_M: the thesis's spiral, or keep seeking the target.
         #[arg(long = "final", value_enum, default_value_t = Final::Spiral)]
         final_approach: Final,
+        /// Forecast wind as CSV (the planner's wind CSV: alt_m/alt_ft plus speed and
+        /// direction-from, or u/v components) instead of the thesis's worked profile.
+        #[arg(long)]
+        wind_csv: Option<PathBuf>,
         /// Feed the firmware NMEA bytes through its parser and fix validation instead of
         /// handing it fixes directly (slower; needed for GPS faults to be caught).
         #[arg(long)]
@@ -177,6 +181,7 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
             airspeed_error_min_mps,
             airspeed_error_max_mps,
             final_approach,
+            wind_csv,
             nmea,
             json,
             geojson,
@@ -195,6 +200,13 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
             };
             if nmea {
                 s.feed = FixFeed::Nmea;
+            }
+            if let Some(path) = &wind_csv {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading wind {}", path.display()))?;
+                let profile = homeward_planner::wind::csv::parse_csv(&text)
+                    .with_context(|| format!("wind {}", path.display()))?;
+                s.wind = std::sync::Arc::new(profile);
             }
             let u = &mut s.uncertainty;
             s.deploy_alt_m = deploy_alt_m.unwrap_or(s.deploy_alt_m);

@@ -1,0 +1,70 @@
+//! One Monte Carlo draw of forecast error applied to any wind field: every wind vector's
+//! speed changed by a bias and its direction turned, the form of the thesis's
+//! robustness errors (±5 mph, ±10°).
+
+use crate::wind::{Wind, WindField};
+
+pub struct PerturbedWind<'a, W: ?Sized> {
+    pub base: &'a W,
+    pub speed_bias_mps: f64,
+    sin_turn: f64,
+    cos_turn: f64,
+}
+
+impl<'a, W: WindField + ?Sized> PerturbedWind<'a, W> {
+    /// `turn_deg` turns the wind clockwise (a wind from 270° becomes one from 280°).
+    pub fn new(base: &'a W, speed_bias_mps: f64, turn_deg: f64) -> Self {
+        let (sin_turn, cos_turn) = turn_deg.to_radians().sin_cos();
+        Self {
+            base,
+            speed_bias_mps,
+            sin_turn,
+            cos_turn,
+        }
+    }
+}
+
+impl<W: WindField + ?Sized> WindField for PerturbedWind<'_, W> {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        let w = self.base.wind_at(t_s, lat_deg, lon_deg, alt_m);
+        let speed = w.east_mps.hypot(w.north_mps);
+        if speed == 0.0 {
+            return w;
+        }
+        let k = (speed + self.speed_bias_mps).max(0.0) / speed;
+        let (s, c) = (self.sin_turn, self.cos_turn);
+        // Clockwise (compass) rotation of the (east, north) vector.
+        Wind {
+            east_mps: k * (w.east_mps * c + w.north_mps * s),
+            north_mps: k * (w.north_mps * c - w.east_mps * s),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wind::ConstantWind;
+
+    #[test]
+    fn adds_speed_and_turns_the_direction_clockwise() {
+        // From the west at 10 m/s (blowing east), +2 m/s and turned 90°: from the north,
+        // blowing south at 12 m/s.
+        let base = ConstantWind(Wind {
+            east_mps: 10.0,
+            north_mps: 0.0,
+        });
+        let w = PerturbedWind::new(&base, 2.0, 90.0).wind_at(0.0, 0.0, 0.0, 0.0);
+        assert!(w.east_mps.abs() < 1e-9 && (w.north_mps + 12.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_negative_bias_never_reverses_the_wind() {
+        let base = ConstantWind(Wind {
+            east_mps: 1.0,
+            north_mps: 0.0,
+        });
+        let w = PerturbedWind::new(&base, -3.0, 0.0).wind_at(0.0, 0.0, 0.0, 0.0);
+        assert_eq!((w.east_mps, w.north_mps), (0.0, 0.0));
+    }
+}
