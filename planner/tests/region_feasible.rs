@@ -50,6 +50,10 @@ fn one_stage_in_constant_wind_is_the_disk_of_radius_v_t_around_the_drifted_point
 /// The thesis's 2D case: 15 mph airspeed, winds by 1000 ft step from below,
 /// 4.4 ft/s descent, all blowing along +x (from 270°), start at 10,000 ft.
 fn thesis_2d() -> (homeward_planner::region::Regions, f64) {
+    thesis_2d_with(&Uncertainty::none())
+}
+
+fn thesis_2d_with(u: &Uncertainty) -> (homeward_planner::region::Regions, f64) {
     let table = WindTable {
         alt_unit: AltUnit::Ft,
         speed_unit: SpeedUnit::Mph,
@@ -69,10 +73,7 @@ fn thesis_2d() -> (homeward_planner::region::Regions, f64) {
     );
     assert_eq!(stages.len(), 10);
     let target_x = 20.0 * 1609.344;
-    (
-        regions(&stages, (0.0, 0.0), (target_x, 0.0), &Uncertainty::none()),
-        target_x,
-    )
+    (regions(&stages, (0.0, 0.0), (target_x, 0.0), u), target_x)
 }
 
 /// mph summed over stages → metres: each stage lasts 1000 ft / 4.4 ft/s = 227.27 s.
@@ -259,4 +260,56 @@ fn more_uncertainty_shrinks_the_robust_landing_region() {
     let (a_small, a_large) = (small.landing(true).area_m2(), large.landing(true).area_m2());
     assert!(a_large < a_small, "{a_large} vs {a_small}");
     assert!(inside(large.landing(true), small.landing(true)));
+}
+
+fn speed_error_only() -> Uncertainty {
+    Uncertainty {
+        wind_speed_mps: 5.0 * MPS_PER_MPH,
+        margin_m: 0.0,
+        ..Uncertainty::none()
+    }
+}
+
+#[test]
+fn thesis_wind_error_of_5_mph_narrows_the_landing_range_to_what_all_three_winds_reach() {
+    // Thesis 3.3.2: three wind cases. The landing range every case reaches runs from the
+    // fast wind's near edge, Σ(w + 5 − 15) = 166 + 50 = 216, to the slow wind's far
+    // edge, Σ(w − 5 + 15) = 466 − 50 = 416 mph·stages (13.64 to 26.26 miles).
+    let (r, _) = thesis_2d_with(&speed_error_only());
+    assert_eq!(r.scenario_count, 3);
+    let land = r.landing(true);
+    assert!((-land.support()[WEST] - mph_stages_to_m(216.0)).abs() < 1e-6);
+    assert!((land.support()[EAST] - mph_stages_to_m(416.0)).abs() < 1e-6);
+    assert!((mph_stages_to_m(216.0) / 1609.344 - 13.636).abs() < 1e-3);
+}
+
+#[test]
+fn a_start_error_in_both_axes_trims_the_landing_range_by_the_chord_of_the_offset_disks() {
+    // Start ±Δ east and north (thesis 3.4.3) on top of the ±5 mph wind error. By
+    // symmetry about the wind axis the far edge is on the axis, where the slow-wind disk
+    // centred Δ upwind and Δ off-axis allows x ≤ c_slow − Δ + √(R² − Δ²); the near edge
+    // mirrors it with the fast wind. Centres Σw·T: slow 266, fast 366 mph·stages;
+    // R = 10 stages × 15 mph = 150 mph·stages.
+    let delta_m = 2.0 * 1609.344;
+    let (r, _) = thesis_2d_with(&Uncertainty {
+        start_m: delta_m,
+        ..speed_error_only()
+    });
+    assert_eq!(r.scenario_count, 27);
+    let radius = mph_stages_to_m(150.0);
+    let chord = (radius * radius - delta_m * delta_m).sqrt();
+    let far = mph_stages_to_m(266.0) - delta_m + chord;
+    let near = mph_stages_to_m(366.0) + delta_m - chord;
+    // The polygon circumscribes the true set by at most R·(sec(π/N) − 1).
+    let excess = radius * (1.0 / (std::f64::consts::PI / DIRECTIONS as f64).cos() - 1.0);
+    let land = r.landing(true);
+    let (got_far, got_near) = (land.support()[EAST], -land.support()[WEST]);
+    assert!(
+        got_far >= far - 1e-6 && got_far <= far + excess,
+        "far edge {got_far} vs {far}"
+    );
+    assert!(
+        got_near <= near + 1e-6 && got_near >= near - excess,
+        "near edge {got_near} vs {near}"
+    );
 }
