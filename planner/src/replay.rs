@@ -88,8 +88,84 @@ pub fn estimate_sea_level_descent_rate(fixes: &[crate::track::Fix]) -> Option<f6
     (drop > 0.0 && integral > 0.0).then(|| drop / integral)
 }
 
-/// Predicts the landing of `track` from `seconds_after_burst` after its highest fix.
-/// The ground is taken at the launch altitude (known before flight).
+/// A landing predicted from the fixes known so far.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DescentPrediction {
+    /// The last known fix, where the prediction starts.
+    pub from: State,
+    /// The highest known fix.
+    pub burst: State,
+    pub landing: GeoPoint,
+    /// Sea-level descent rate used, m/s, and whether it was estimated from the fixes.
+    pub descent_rate_mps: f64,
+    pub descent_rate_estimated: bool,
+    pub wind_levels: usize,
+    pub trajectory: Trajectory,
+}
+
+fn state(f: &crate::track::Fix) -> State {
+    State {
+        t_s: f.t_s,
+        lat_deg: f.lat_deg,
+        lon_deg: f.lon_deg,
+        alt_m: f.alt_m,
+    }
+}
+
+/// Predicts where a descending payload lands from the fixes known so far (launch to
+/// now): winds from the ascent up to the highest fix, a parachute descent at
+/// `descent_rate_mps` (sea level) or at the rate estimated from the last
+/// [`RATE_WINDOW_S`] of descent, down to `ground_alt_m`. This is the live prediction.
+pub fn predict_descent(
+    known: &[crate::track::Fix],
+    ground_alt_m: f64,
+    descent_rate_mps: Option<f64>,
+) -> Result<DescentPrediction, ReplayError> {
+    let bi = known
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.alt_m.total_cmp(&b.1.alt_m))
+        .map(|(i, _)| i)
+        .ok_or(ReplayError::TooLate(0.0))?;
+    let f = known[known.len() - 1];
+    let (rate, estimated) = match descent_rate_mps {
+        Some(r) => (r, false),
+        None => {
+            let window_start = known[bi..]
+                .iter()
+                .position(|x| x.t_s >= f.t_s - RATE_WINDOW_S)
+                .map_or(bi, |i| bi + i);
+            let rate = estimate_sea_level_descent_rate(&known[window_start..])
+                .ok_or(ReplayError::NoDescentRate)?;
+            (rate, true)
+        }
+    };
+    let winds = winds_from_ascent(&known[..=bi], WIND_BIN_M, WIND_MIN_SPAN_S);
+    let stages: Vec<Box<dyn Stage>> = vec![Box::new(Parachute {
+        sea_level_rate_mps: rate,
+        end_alt_m: ground_alt_m,
+    })];
+    let start = state(&f);
+    let trajectory = predict(start, &stages, &winds)?;
+    let end = trajectory.landing().unwrap_or(start);
+    Ok(DescentPrediction {
+        from: start,
+        burst: state(&known[bi]),
+        landing: GeoPoint {
+            lat_deg: end.lat_deg,
+            lon_deg: end.lon_deg,
+            alt_m: end.alt_m,
+        },
+        descent_rate_mps: rate,
+        descent_rate_estimated: estimated,
+        wind_levels: winds.len(),
+        trajectory,
+    })
+}
+
+/// Predicts the landing of `track` from `seconds_after_burst` after its highest fix,
+/// knowing only the fixes up to then; the ground is the launch altitude (known before
+/// flight). The miss is measured to the log's last fix.
 pub fn predict_from_log(
     track: &Track,
     seconds_after_burst: f64,
@@ -98,68 +174,30 @@ pub fn predict_from_log(
     let fixes = &track.fixes;
     let bi = track.burst_index().ok_or(ReplayError::TooLate(0.0))?;
     let b = fixes[bi];
+    let last = fixes[fixes.len() - 1];
     let fi = fixes[bi..]
         .iter()
         .position(|f| f.t_s >= b.t_s + seconds_after_burst)
         .map(|i| bi + i)
-        .ok_or_else(|| ReplayError::TooLate(fixes.last().map_or(0.0, |l| l.t_s - b.t_s)))?;
-    let f = fixes[fi];
-    let last = fixes[fixes.len() - 1];
-    if fi == fixes.len() - 1 {
-        return Err(ReplayError::TooLate(last.t_s - b.t_s));
-    }
-    let (rate, estimated) = match descent_rate_mps {
-        Some(r) => (r, false),
-        None => {
-            let window_start = fixes[bi..=fi]
-                .iter()
-                .position(|x| x.t_s >= f.t_s - RATE_WINDOW_S)
-                .map_or(bi, |i| bi + i);
-            (
-                estimate_sea_level_descent_rate(&fixes[window_start..=fi])
-                    .ok_or(ReplayError::NoDescentRate)?,
-                true,
-            )
-        }
-    };
-    let winds = winds_from_ascent(&fixes[..=bi], WIND_BIN_M, WIND_MIN_SPAN_S);
-    let ground = fixes[0].alt_m;
-    let stages: Vec<Box<dyn Stage>> = vec![Box::new(Parachute {
-        sea_level_rate_mps: rate,
-        end_alt_m: ground,
-    })];
-    let start = State {
-        t_s: f.t_s,
-        lat_deg: f.lat_deg,
-        lon_deg: f.lon_deg,
-        alt_m: f.alt_m,
-    };
-    let trajectory = predict(start, &stages, &winds)?;
-    let end = trajectory.landing().unwrap_or(start);
+        .filter(|&i| i < fixes.len() - 1)
+        .ok_or(ReplayError::TooLate(last.t_s - b.t_s))?;
+    let p = predict_descent(&fixes[..=fi], fixes[0].alt_m, descent_rate_mps)?;
+    let a = p.landing;
     Ok(LogPrediction {
-        from: start,
-        seconds_after_burst: f.t_s - b.t_s,
-        burst: State {
-            t_s: b.t_s,
-            lat_deg: b.lat_deg,
-            lon_deg: b.lon_deg,
-            alt_m: b.alt_m,
-        },
-        predicted_landing: GeoPoint {
-            lat_deg: end.lat_deg,
-            lon_deg: end.lon_deg,
-            alt_m: end.alt_m,
-        },
+        from: p.from,
+        seconds_after_burst: p.from.t_s - b.t_s,
+        burst: p.burst,
+        predicted_landing: a,
         recorded_landing: GeoPoint {
             lat_deg: last.lat_deg,
             lon_deg: last.lon_deg,
             alt_m: last.alt_m,
         },
-        miss_m: ground_distance_m(end.lat_deg, end.lon_deg, last.lat_deg, last.lon_deg),
-        descent_rate_mps: rate,
-        descent_rate_estimated: estimated,
-        wind_levels: winds.len(),
-        trajectory,
+        miss_m: ground_distance_m(a.lat_deg, a.lon_deg, last.lat_deg, last.lon_deg),
+        descent_rate_mps: p.descent_rate_mps,
+        descent_rate_estimated: p.descent_rate_estimated,
+        wind_levels: p.wind_levels,
+        trajectory: p.trajectory,
     })
 }
 

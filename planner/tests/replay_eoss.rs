@@ -78,3 +78,19 @@ fn a_start_after_the_landing_is_an_error() {
         Err(ReplayError::TooLate(_))
     ));
 }
+
+#[test]
+fn live_prediction_while_still_ascending_needs_a_descent_rate() {
+    let t = track("EOSS-340-23");
+    let burst = t.burst_index().unwrap();
+    // Halfway up: the highest fix is the latest one, nothing has descended yet.
+    let known = &t.fixes[..burst / 2];
+    let ground = t.fixes[0].alt_m;
+    assert_eq!(
+        homeward_planner::replay::predict_descent(known, ground, None).unwrap_err(),
+        ReplayError::NoDescentRate
+    );
+    let p = homeward_planner::replay::predict_descent(known, ground, Some(5.0)).unwrap();
+    assert!((p.landing.alt_m - ground).abs() < 1e-3);
+    assert_eq!(p.from, p.burst);
+}
