@@ -90,3 +90,23 @@ fn both_parafoil_and_parachute_is_rejected() {
         Err(ScenarioError::Invalid(_))
     ));
 }
+
+#[test]
+fn a_balloon_ascent_bursts_where_the_burst_calculator_says() {
+    // The balloon of the burst-calculator hand check (1.2 kg, 8.63 m, He, 1 kg payload,
+    // 1.5 kg free lift): 5.351 m/s to 32,836 m above the launch.
+    let text = include_str!("../scenarios/example.toml").replace(
+        "rate_mps = 5.0\nburst_alt_m = 28000.0\n",
+        "[ascent.balloon]\nballoon_mass_kg = 1.2\nburst_diameter_m = 8.63\ngas = \"helium\"\npayload_mass_kg = 1.0\nfree_lift_kg = 1.5\n",
+    );
+    let s = Scenario::from_str(&text).unwrap();
+    let wind = s.wind_field(None).unwrap();
+    let p = predict_scenario(&s, wind.as_ref()).unwrap();
+    assert!((p.ascent_rate_mps - 5.35089).abs() < 1e-4);
+    assert!(
+        (p.burst.alt_m - (1_592.0 + 32_836.0)).abs() < 1.0,
+        "{}",
+        p.burst.alt_m
+    );
+    assert!((p.burst.t_s - 32_836.0 / 5.35089).abs() < 1.0);
+}
