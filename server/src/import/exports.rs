@@ -1,0 +1,380 @@
+//! Our own CSV and GeoJSON exports read back, at import and again at replay.
+
+use homeward_wire::Fix;
+
+use super::{strip_bom, ImportError, LinkRecords};
+use crate::export::CSV_HEADER;
+use crate::links::codec::{Codec, CodecCounters};
+use crate::links::tracker;
+use crate::store::{Ingested, Observation};
+
+/// One row of our CSV export as (source, fix); `Ok(None)` for the header row.
+pub fn csv_row(line: &str) -> Result<Option<(String, Fix)>, String> {
+    let line = line.trim_start_matches('\u{feff}').trim_end();
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    let Some(record) = reader.records().next() else {
+        return Err("expected a CSV row, found an empty line".into());
+    };
+    let record = record.map_err(|e| format!("not a CSV row: {e}"))?;
+    if record.iter().eq(CSV_HEADER) {
+        return Ok(None);
+    }
+    if record.len() != CSV_HEADER.len() {
+        return Err(format!(
+            "expected {} columns ({}), found {}",
+            CSV_HEADER.len(),
+            CSV_HEADER.join(","),
+            record.len()
+        ));
+    }
+    let cell = |i: usize| record.get(i).unwrap_or_default();
+    let number = |i: usize| -> Result<Option<f64>, String> {
+        let s = cell(i);
+        if s.is_empty() {
+            return Ok(None);
+        }
+        s.parse::<f64>()
+            .map(Some)
+            .map_err(|_| format!("{} {s:?} is not a number", CSV_HEADER[i]))
+    };
+    let required = |i: usize| -> Result<f64, String> {
+        number(i)?.ok_or_else(|| format!("{} is empty", CSV_HEADER[i]))
+    };
+    let time_ms = cell(1)
+        .parse::<i64>()
+        .map_err(|_| format!("time_ms {:?} is not a whole number", cell(1)))?;
+    let source = cell(2).to_string();
+    let fix = Fix {
+        time_ms,
+        lat_deg: required(3)?,
+        lon_deg: required(4)?,
+        alt_m: number(5)?,
+        course_deg: number(6)?,
+        speed_mps: number(7)?,
+    };
+    check_fix(&source, &fix)?;
+    Ok(Some((source, fix)))
+}
+
+fn check_fix(source: &str, fix: &Fix) -> Result<(), String> {
+    if !matches!(source, "tracker" | "autopilot") {
+        return Err(format!(
+            "source {source:?} is not one of tracker, autopilot"
+        ));
+    }
+    if !(-90.0..=90.0).contains(&fix.lat_deg) {
+        return Err(format!("lat_deg {} is outside -90..90", fix.lat_deg));
+    }
+    if !(-180.0..=180.0).contains(&fix.lon_deg) {
+        return Err(format!("lon_deg {} is outside -180..180", fix.lon_deg));
+    }
+    Ok(())
+}
+
+/// Our CSV export: one record per line (the header too), each row one fix.
+pub fn parse_csv(bytes: &[u8]) -> Result<Vec<LinkRecords>, ImportError> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| ImportError::File(format!("not UTF-8 text: {e}")))?;
+    let mut rows = Vec::new();
+    let mut header = None;
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        let at = |what: String| ImportError::Line { line: i + 1, what };
+        if i == 0 {
+            match csv_row(line) {
+                Ok(None) => {
+                    header = Some(line);
+                    continue;
+                }
+                _ => {
+                    return Err(at(format!(
+                        "expected the Homeward CSV header {}",
+                        CSV_HEADER.join(",")
+                    )))
+                }
+            }
+        }
+        if line.trim().is_empty() {
+            continue;
+        }
+        match csv_row(line).map_err(at)? {
+            Some((source, fix)) => rows.push((line, source, fix)),
+            None => return Err(at("a second header row".into())),
+        }
+    }
+    let mut links: Vec<LinkRecords> = Vec::new();
+    for (line, source, fix) in rows {
+        let i = match links.iter().position(|l| l.link == source) {
+            Some(i) => i,
+            None => {
+                links.push(LinkRecords {
+                    link: source.clone(),
+                    records: Vec::new(),
+                });
+                links.len() - 1
+            }
+        };
+        links[i].records.push(Ingested {
+            received_at_ms: fix.time_ms,
+            data: line.as_bytes().to_vec(),
+            observations: vec![Observation::Fix(fix)],
+        });
+    }
+    // The header is a line of the file too: kept raw with the first link, at its first time.
+    if let (Some(header), Some(first)) = (header, links.first_mut()) {
+        let t = first
+            .records
+            .first()
+            .map(|r| r.received_at_ms)
+            .unwrap_or_default();
+        first.records.insert(
+            0,
+            Ingested {
+                received_at_ms: t,
+                data: header.as_bytes().to_vec(),
+                observations: Vec::new(),
+            },
+        );
+    }
+    if links.is_empty() {
+        return Err(ImportError::File("the CSV file has no rows".into()));
+    }
+    Ok(links)
+}
+
+/// One feature of our GeoJSON export as (source, fix); `Ok(None)` for features that are
+/// not fixes (the track's `LineString`).
+pub fn geojson_feature(feature: &serde_json::Value) -> Result<Option<(String, Fix)>, String> {
+    if feature["type"] != "Feature" {
+        return Err("expected \"type\": \"Feature\"".into());
+    }
+    let geometry = &feature["geometry"];
+    if geometry["type"] != "Point" {
+        return Ok(None);
+    }
+    let c = geometry["coordinates"]
+        .as_array()
+        .filter(|c| (2..=3).contains(&c.len()))
+        .ok_or("geometry.coordinates must be [lon, lat] or [lon, lat, alt]")?;
+    let coord = |i: usize, what: &str| {
+        c[i].as_f64()
+            .ok_or_else(|| format!("geometry.coordinates[{i}] ({what}) is not a number"))
+    };
+    let props = &feature["properties"];
+    let time_ms = props["time_ms"]
+        .as_i64()
+        .ok_or("properties.time_ms is missing or not a whole number")?;
+    let source = props["source"]
+        .as_str()
+        .unwrap_or(tracker::LINK)
+        .to_string();
+    let optional = |key: &str| -> Result<Option<f64>, String> {
+        match &props[key] {
+            serde_json::Value::Null => Ok(None),
+            v => v
+                .as_f64()
+                .map(Some)
+                .ok_or_else(|| format!("properties.{key} is not a number")),
+        }
+    };
+    let fix = Fix {
+        time_ms,
+        lon_deg: coord(0, "longitude")?,
+        lat_deg: coord(1, "latitude")?,
+        alt_m: if c.len() == 3 {
+            Some(coord(2, "altitude")?)
+        } else {
+            None
+        },
+        course_deg: optional("course_deg")?,
+        speed_mps: optional("speed_mps")?,
+    };
+    check_fix(&source, &fix)?;
+    Ok(Some((source, fix)))
+}
+
+/// Our GeoJSON export: every feature kept raw as its JSON text; `Point` features are fixes.
+pub fn parse_geojson(bytes: &[u8]) -> Result<Vec<LinkRecords>, ImportError> {
+    let doc: serde_json::Value = serde_json::from_slice(strip_bom(bytes))
+        .map_err(|e| ImportError::File(format!("not JSON: {e}")))?;
+    if doc["type"] != "FeatureCollection" {
+        return Err(ImportError::File(
+            "expected a GeoJSON FeatureCollection (\"type\": \"FeatureCollection\")".into(),
+        ));
+    }
+    let features = doc["features"]
+        .as_array()
+        .ok_or_else(|| ImportError::File("\"features\" is not an array".into()))?;
+    let mut parsed = Vec::with_capacity(features.len());
+    for (i, f) in features.iter().enumerate() {
+        let decoded = geojson_feature(f).map_err(|what| ImportError::Feature { index: i, what })?;
+        parsed.push((f, decoded));
+    }
+    let Some(first_time) = parsed
+        .iter()
+        .find_map(|(_, d)| d.as_ref().map(|(_, f)| f.time_ms))
+    else {
+        return Err(ImportError::File("no Point feature with a time".into()));
+    };
+    let mut links: Vec<LinkRecords> = Vec::new();
+    let mut last = (tracker::LINK.to_string(), first_time);
+    for (feature, decoded) in parsed {
+        let (link, record) = match decoded {
+            Some((source, fix)) => {
+                last = (source.clone(), fix.time_ms);
+                (
+                    source,
+                    Ingested {
+                        received_at_ms: fix.time_ms,
+                        data: feature.to_string().into_bytes(),
+                        observations: vec![Observation::Fix(fix)],
+                    },
+                )
+            }
+            // Non-fix features take the time and link of the fix before them.
+            None => (
+                last.0.clone(),
+                Ingested {
+                    received_at_ms: last.1,
+                    data: feature.to_string().into_bytes(),
+                    observations: Vec::new(),
+                },
+            ),
+        };
+        match links.iter_mut().find(|l| l.link == link) {
+            Some(l) => l.records.push(record),
+            None => links.push(LinkRecords {
+                link,
+                records: vec![record],
+            }),
+        }
+    }
+    Ok(links)
+}
+
+/// Decodes records of an imported CSV or GeoJSON export again (for replay): each record is
+/// one CSV row or one GeoJSON feature; anything else is counted as malformed.
+#[derive(Debug, Default)]
+pub struct ExportCodec {
+    counters: CodecCounters,
+}
+
+impl ExportCodec {
+    /// True when a flight's first raw record shows that it was imported from our export.
+    pub fn recognises(first_record: &[u8]) -> bool {
+        let head = strip_bom(first_record);
+        head.starts_with(CSV_HEADER[0].as_bytes()) || head.starts_with(b"{\"")
+    }
+}
+
+impl Codec for ExportCodec {
+    fn feed(&mut self, bytes: &[u8], received_at_ms: i64, out: &mut Vec<Ingested>) {
+        self.counters.records += 1;
+        let decoded = match strip_bom(bytes).first() {
+            Some(b'{') => serde_json::from_slice(bytes)
+                .map_err(|e| e.to_string())
+                .and_then(|v| geojson_feature(&v)),
+            _ => std::str::from_utf8(bytes)
+                .map_err(|e| e.to_string())
+                .and_then(csv_row),
+        };
+        let observations = match decoded {
+            Ok(Some((_, fix))) => vec![Observation::Fix(fix)],
+            Ok(None) => Vec::new(),
+            Err(_) => {
+                self.counters.malformed += 1;
+                Vec::new()
+            }
+        };
+        out.push(Ingested {
+            received_at_ms,
+            data: bytes.to_vec(),
+            observations,
+        });
+    }
+
+    fn flush(&mut self, _received_at_ms: i64, _out: &mut Vec<Ingested>) {}
+
+    fn counters(&self) -> CodecCounters {
+        self.counters
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export;
+    use crate::import::tests::fixes;
+    use crate::import::{parse, Kind};
+
+    fn sample_fixes() -> Vec<Fix> {
+        (0..5)
+            .map(|i| Fix {
+                time_ms: 1_682_169_217_000 + i * 1000,
+                lat_deg: 39.6 + i as f64 * 1e-4,
+                lon_deg: -104.04,
+                alt_m: (i != 2).then_some(1595.3 + i as f64),
+                course_deg: Some(233.0),
+                speed_mps: (i != 3).then_some(1.5),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn our_csv_export_reads_back_to_the_same_fixes() {
+        let text = export::csv("autopilot", &sample_fixes());
+        let links = parse(Kind::Csv, text.as_bytes()).unwrap();
+        assert_eq!(links.len(), 1);
+        assert_eq!(links[0].link, "autopilot");
+        assert_eq!(links[0].records.len(), 6, "header + five rows");
+        assert_eq!(fixes(&links[0].records), sample_fixes());
+    }
+
+    #[test]
+    fn our_geojson_export_reads_back_to_the_same_fixes() {
+        let doc = export::geojson("x", "tracker", &sample_fixes()).to_string();
+        let links = parse(Kind::GeoJson, doc.as_bytes()).unwrap();
+        assert_eq!(links[0].records.len(), 6, "track line + five points");
+        let back = fixes(&links[0].records);
+        assert_eq!(back.len(), 5);
+        for (a, b) in back.iter().zip(sample_fixes()) {
+            assert_eq!(
+                (a.time_ms, a.alt_m.is_some(), a.speed_mps.is_some()),
+                (b.time_ms, b.alt_m.is_some(), b.speed_mps.is_some())
+            );
+            assert!((a.lat_deg - b.lat_deg).abs() < 1e-12 && (a.lon_deg - b.lon_deg).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_bad_csv_cell_is_named_with_its_line() {
+        let text = export::csv("tracker", &sample_fixes());
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut cells: Vec<&str> = lines[2].split(',').collect();
+        cells[3] = "north";
+        lines[2] = cells.join(",");
+        let text = lines.join("\n");
+        let err = parse(Kind::Csv, text.as_bytes()).unwrap_err();
+        assert_eq!(
+            err,
+            ImportError::Line {
+                line: 3,
+                what: "lat_deg \"north\" is not a number".into()
+            }
+        );
+    }
+
+    #[test]
+    fn export_records_decode_again_for_replay() {
+        let text = export::csv("tracker", &sample_fixes());
+        let mut codec = ExportCodec::default();
+        let mut out = Vec::new();
+        for line in text.split_inclusive('\n') {
+            codec.feed(line.as_bytes(), 0, &mut out);
+        }
+        assert!(ExportCodec::recognises(text.as_bytes()));
+        assert_eq!(fixes(&out), sample_fixes());
+        assert_eq!(codec.counters().malformed, 0);
+    }
+}
