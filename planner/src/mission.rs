@@ -227,6 +227,12 @@ pub fn plan_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Plan, Scenari
     // The controlled descent ends where the final-approach spiral begins, over the aim point.
     let aim = final_approach_aim(s, wind, deploy.t_s)
         .ok_or_else(|| ScenarioError::Invalid("no aim point".into()))?;
+    if deploy.alt_m <= aim.alt_m + s.plan.stage_m {
+        return Err(ScenarioError::Invalid(format!(
+            "deployment at {:.0} m leaves no controlled descent above the final approach at {:.0} m",
+            deploy.alt_m, aim.alt_m
+        )));
+    }
     let stages = descent_stages(column, &canopy, deploy.alt_m, aim.alt_m, s.plan.stage_m);
     let frame = LocalFrame::new(deploy.lat_deg, deploy.lon_deg);
     let aim_local = frame.to_local(aim.lat_deg, aim.lon_deg);

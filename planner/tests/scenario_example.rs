@@ -110,3 +110,15 @@ fn a_balloon_ascent_bursts_where_the_burst_calculator_says() {
     );
     assert!((p.burst.t_s - 32_836.0 / 5.35089).abs() < 1.0);
 }
+
+#[test]
+fn deploying_at_the_final_approach_height_cannot_be_planned() {
+    let text = include_str!("../scenarios/example.toml")
+        .replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 1800.0");
+    let s = Scenario::from_str(&text).unwrap();
+    let wind = s.wind_field(None).unwrap();
+    assert!(matches!(
+        plan_scenario(&s, wind.as_ref()),
+        Err(ScenarioError::Invalid(_))
+    ));
+}
