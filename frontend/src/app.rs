@@ -288,6 +288,8 @@ pub struct Shared {
     pub pending: Vec<(String, Fix)>,
     pub target: (f64, f64),
     pub tracker: Vec<Fix>,
+    /// Time of the shown flight's first fix (replay positions count from it).
+    pub flight_start_ms: Option<i64>,
 }
 
 pub type SharedRef = Rc<RefCell<Shared>>;
@@ -308,7 +310,7 @@ fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
         last: fixes.last().cloned(),
         state: telemetry::flight_state(fixes, Some(shared.target)),
         alt_series: series,
-        first_fix_ms: first,
+        first_fix_ms: shared.flight_start_ms.or(first),
     });
 }
 
@@ -360,6 +362,11 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         tracks.push((source, from_ms, fixes));
     }
     let events = api::events(id).await.unwrap_or_default();
+    let first_ms = tracks
+        .iter()
+        .filter(|t| t.1.is_none())
+        .filter_map(|t| t.2.first().map(|f| f.time_ms))
+        .min();
     let mut s = shared.borrow_mut();
     s.loading = false;
     let pending = std::mem::take(&mut s.pending);
@@ -391,6 +398,9 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
                 m.set_track(source, merged, new_flight);
             }
         }
+    }
+    if new_flight || s.flight_start_ms.is_none() {
+        s.flight_start_ms = first_ms;
     }
     for (source, fix) in pending {
         apply_fix(&mut s, id, &source, fix);
@@ -524,14 +534,39 @@ pub fn failed(e: ApiFailure, dispatch: &UseReducerDispatcher<Ui>) -> String {
     e.to_string()
 }
 
-pub fn replay(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, control: ReplayControl) {
+/// Sends a replay control. When the replay (re)starts or seeks, the shown tracks are cut
+/// back to the replay position so that the replayed fixes grow them again.
+pub fn replay(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    shared: &SharedRef,
+    control: ReplayControl,
+) {
     let (Some(id), Some(token)) = (ui.flight_id, ensure_token(ui, dispatch)) else {
         return;
     };
-    let dispatch = dispatch.clone();
+    let restart = match &control {
+        ReplayControl::Seek { .. } => true,
+        ReplayControl::Play { .. } => !ui.replay.as_ref().is_some_and(|r| r.playing),
+        _ => false,
+    };
+    let (dispatch, shared) = (dispatch.clone(), shared.clone());
     wasm_bindgen_futures::spawn_local(async move {
         match api::replay(id, &control, &token).await {
-            Ok(r) => dispatch.dispatch(Action::Replay(r)),
+            Ok(r) => {
+                if restart {
+                    let mut s = shared.borrow_mut();
+                    if let Some(first) = s.flight_start_ms {
+                        let cut = first + r.position_ms;
+                        s.tracker.retain(|f| f.time_ms < cut);
+                        if let Some(m) = s.map.as_mut() {
+                            m.truncate_tracks(cut);
+                        }
+                        publish(&s, &dispatch);
+                    }
+                }
+                dispatch.dispatch(Action::Replay(r))
+            }
             Err(e) => {
                 let m = failed(e, &dispatch);
                 dispatch.dispatch(Action::Notice(format!("replay: {m}")));
@@ -571,6 +606,7 @@ pub fn app() -> Html {
         pending: Vec::new(),
         target: (0.0, 0.0),
         tracker: Vec::new(),
+        flight_start_ms: None,
     })
     .clone();
 
@@ -732,7 +768,7 @@ pub fn app() -> Html {
             <div id="side" class="panel">
                 { panels::layers::view(&ui, &dispatch) }
                 { panels::planning::view(&ui, &dispatch, &fit_plan) }
-                { panels::flights::view(&ui, &dispatch, &select) }
+                { panels::flights::view(&ui, &dispatch, &shared, &select) }
                 { panels::mission::view(&ui, &dispatch) }
             </div>
         </>

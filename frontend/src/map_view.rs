@@ -414,6 +414,19 @@ impl MapView {
         }
     }
 
+    /// Cuts every live track back to the fixes before `before_ms` (a replay restarting or
+    /// seeking: the replayed fixes then grow it again).
+    pub fn truncate_tracks(&mut self, before_ms: i64) {
+        for t in self.live.values_mut() {
+            t.fixes.retain(|f| f.time_ms < before_ms);
+            Self::redraw(t);
+            let last = t.fixes.last().map(|f| ll(f.lat_deg, f.lon_deg));
+            if let (Some(m), Some(at)) = (&t.position, last) {
+                m.set_lat_lng(&at);
+            }
+        }
+    }
+
     /// Drops every live track (a different flight is shown).
     pub fn clear_tracks(&mut self) {
         for (_, t) in self.live.drain() {

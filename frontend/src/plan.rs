@@ -176,6 +176,7 @@ impl PlanInputs {
             wind: WindSpec::File {
                 path: "console".into(),
                 format: self.wind_format,
+                hours_after_run: None,
             },
             uncertainty: self.uncertainty,
             plan: PlanSpec {
@@ -286,7 +287,7 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
         target: (inputs.target_lat_deg, inputs.target_lon_deg),
         ..PlanView::default()
     };
-    let wind = match parse_wind_file(inputs.wind_format, inputs.wind_text.as_bytes()) {
+    let wind = match parse_wind_file(inputs.wind_format, inputs.wind_text.as_bytes(), None) {
         Ok(w) => w,
         Err(e) => {
             view.error = Some(e.to_string());

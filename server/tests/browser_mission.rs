@@ -20,6 +20,7 @@ fn token(server: &Server) -> String {
 }
 
 const RESULT: &str = "const r = document.getElementById('mission-result'); \
+    if (!r) return { ok: '', phase: '', planned: 0 }; \
     return { ok: r.dataset.ok, text: r.textContent, uploads: r.dataset.uploads, \
       phase: document.getElementById('flight-phase').textContent, \
       sent: document.querySelectorAll('.waypoint[data-state=sent]').length, \

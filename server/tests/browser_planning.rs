@@ -25,7 +25,8 @@ fn number(text: &serde_json::Value) -> f64 {
         .unwrap_or_else(|_| panic!("no number in {s:?}"))
 }
 
-const COUNTS: &str = "return { \
+const COUNTS: &str = "if (!document.getElementById('plan-summary')) return { corridors: 0 }; \
+    return { \
     burst: document.querySelectorAll('path.hw-burst').length, \
     landing: document.querySelectorAll('path.hw-landing').length, \
     landing_robust: document.querySelectorAll('path.hw-landing.hw-robust').length, \

@@ -5,14 +5,14 @@ use homeward_wire::ReplayControl;
 use yew::prelude::*;
 
 use crate::api::export_url;
-use crate::app::{replay, Action, Ui};
+use crate::app::{replay, Action, SharedRef, Ui};
 use crate::replay_marks::{marks, seek_position_ms};
 use crate::units;
 
 /// Replay speeds offered, × real time.
 const SPEEDS: [f64; 5] = [1.0, 5.0, 10.0, 50.0, 100.0];
 
-fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, shared: &SharedRef) -> Html {
     let r = ui.replay.as_ref();
     let duration = r.map_or(0, |r| r.duration_ms);
     // Position: what the server said, or how far the shown track has got.
@@ -24,11 +24,12 @@ fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     let start = ui.first_fix_ms.unwrap_or(0);
     let m = marks(&ui.events, start, duration);
     let play = {
-        let (ui, d) = (ui.clone(), dispatch.clone());
+        let (ui, d, sh) = (ui.clone(), dispatch.clone(), shared.clone());
         move |_| {
             replay(
                 &ui,
                 &d,
+                &sh,
                 ReplayControl::Play {
                     speed: ui.replay_speed,
                 },
@@ -36,12 +37,12 @@ fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
         }
     };
     let pause = {
-        let (ui, d) = (ui.clone(), dispatch.clone());
-        move |_| replay(&ui, &d, ReplayControl::Pause)
+        let (ui, d, sh) = (ui.clone(), dispatch.clone(), shared.clone());
+        move |_| replay(&ui, &d, &sh, ReplayControl::Pause)
     };
     let stop = {
-        let (ui, d) = (ui.clone(), dispatch.clone());
-        move |_| replay(&ui, &d, ReplayControl::Stop)
+        let (ui, d, sh) = (ui.clone(), dispatch.clone(), shared.clone());
+        move |_| replay(&ui, &d, &sh, ReplayControl::Stop)
     };
     let on_speed = {
         let d = dispatch.clone();
@@ -55,14 +56,14 @@ fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
         })
     };
     let on_seek = {
-        let (ui, d) = (ui.clone(), dispatch.clone());
+        let (ui, d, sh) = (ui.clone(), dispatch.clone(), shared.clone());
         Callback::from(move |e: MouseEvent| {
             let el = e.target_unchecked_into::<web_sys::HtmlElement>();
             let rect = el.get_bounding_client_rect();
             if rect.width() > 0.0 {
                 let f = (e.client_x() as f64 - rect.left()) / rect.width();
                 let position_ms = seek_position_ms(f, duration);
-                replay(&ui, &d, ReplayControl::Seek { position_ms });
+                replay(&ui, &d, &sh, ReplayControl::Seek { position_ms });
             }
         })
     };
@@ -93,7 +94,12 @@ fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     }
 }
 
-pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, select: &Callback<Option<i64>>) -> Html {
+pub fn view(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    shared: &SharedRef,
+    select: &Callback<Option<i64>>,
+) -> Html {
     let newest = {
         let s = select.clone();
         move |_| s.emit(None)
@@ -117,7 +123,7 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, select: &Callback<Opti
                 }) }
             </ul>
             if let Some(id) = ui.flight_id {
-                { replay_controls(ui, dispatch) }
+                { replay_controls(ui, dispatch, shared) }
                 <div class="exports">
                     {"Export: "}
                     { for ["gpx", "kml", "csv", "geojson"].iter().map(|f| html! {

@@ -1,0 +1,120 @@
+//! Replaying a real recorded flight (EOSS-340, imported with `homeward import`) in the
+//! console: the stored track loads decimated, play at 100× cuts it back to the start and
+//! the replayed fixes grow it again, pause stops it; the seek bar carries the flight's
+//! event marks.
+
+mod support;
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use fantoccini::Locator;
+use support::browser::Browser;
+use support::{wait_for, FakeSerial, Server};
+
+fn shared_data() -> PathBuf {
+    std::env::var_os("HOMEWARD_SHARED_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| support::repo_root().join("../shared/data"))
+}
+
+fn token(server: &Server) -> String {
+    std::fs::read_to_string(server.data_dir.join("token"))
+        .unwrap()
+        .trim()
+        .to_string()
+}
+
+const STATE: &str = "const s = document.getElementById('status'); \
+    if (!s) return { fixes: 0, drawn: 0, marks: 0, alt: '' }; \
+    const t = document.querySelector('path.hw-track-tracker'); \
+    return { fixes: +s.dataset.fixes, \
+      drawn: t ? (t.getAttribute('d') || '').split('L').length : 0, \
+      marks: document.querySelectorAll('.seek-mark').length, \
+      alt: document.getElementById('flight-alt').textContent };";
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_replayed_flight_grows_its_track_on_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_homeward"))
+        .arg("import")
+        .arg(shared_data().join("flights/EOSS-340-23.nmea"))
+        .arg("--data-dir")
+        .arg(dir.path())
+        .arg("--json")
+        .output()
+        .expect("run homeward import");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A silent tracker, so that no demo flight starts beside the imported one.
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let browser = Browser::start().await;
+    let t0 = Instant::now();
+    browser.client.goto(&server.base).await.unwrap();
+
+    // The whole stored flight: thousands of fixes, drawn with at most the console's budget.
+    let loaded = wait_for(Duration::from_secs(30), "the stored track", || async {
+        let v = browser.js(STATE).await;
+        (v["fixes"].as_u64().unwrap_or(0) > 4000).then_some(v)
+    })
+    .await;
+    println!(
+        "console: {} stored fixes loaded ({} path points in view) {} ms after navigation",
+        loaded["fixes"],
+        loaded["drawn"],
+        t0.elapsed().as_millis()
+    );
+    assert!(loaded["drawn"].as_u64().unwrap() <= 4000);
+    // Picking it in the flights list shows the same flight.
+    browser
+        .client
+        .find(Locator::Css("li.flight[data-flight='1']"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+
+    browser
+        .client
+        .find(Locator::Css("#replay-speed"))
+        .await
+        .unwrap()
+        .select_by_value("100")
+        .await
+        .unwrap();
+    browser.client.find(Locator::Id("replay-play")).await.unwrap().click().await.unwrap();
+    browser.client.send_alert_text(&token(&server)).await.unwrap();
+    browser.client.accept_alert().await.unwrap();
+
+    // Cut back to the start, then growing fix by fix.
+    let early = wait_for(Duration::from_secs(10), "the replay restarting", || async {
+        let v = browser.js(STATE).await;
+        let n = v["fixes"].as_u64().unwrap_or(u64::MAX);
+        (n > 0 && n < 1000).then_some(v)
+    })
+    .await;
+    let later = wait_for(Duration::from_secs(20), "the replayed track growing", || async {
+        let v = browser.js(STATE).await;
+        (v["fixes"].as_u64().unwrap_or(0) > early["fixes"].as_u64().unwrap() + 100
+            && v["drawn"].as_u64().unwrap_or(0) > early["drawn"].as_u64().unwrap())
+        .then_some(v)
+    })
+    .await;
+    println!("console: replay grew the track from {} to {} fixes", early["fixes"], later["fixes"]);
+    let shot = browser.screenshot("console-replay.png").await;
+    println!("console: screenshot {}", shot.display());
+
+    browser.client.find(Locator::Id("replay-pause")).await.unwrap().click().await.unwrap();
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    let paused = browser.js(STATE).await;
+    tokio::time::sleep(Duration::from_millis(1000)).await;
+    let still = browser.js(STATE).await;
+    assert_eq!(paused["fixes"], still["fixes"], "paused replay stops the track");
+    browser.close().await;
+}
