@@ -13,7 +13,7 @@ use crate::store::Store;
 pub struct ImportArgs {
     /// The file: .nmea/.txt (raw NMEA), .tlog (MAVLink), .csv or .geojson (our exports).
     pub file: PathBuf,
-    /// Folder of the flight store [default: data].
+    /// Folder of the flight store.
     #[arg(long, env = "HOMEWARD_DATA_DIR", default_value = "data")]
     pub data_dir: PathBuf,
     /// Name of the new flight [default: the file name without extension].
@@ -26,9 +26,12 @@ pub struct ImportArgs {
 
 pub fn run(a: ImportArgs) -> anyhow::Result<()> {
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
+    // Parsed before the store is touched: a bad file leaves no empty flight behind.
+    let parsed = import::read_file(&a.file)?;
+    let name = a.name.clone().unwrap_or(parsed.stem);
     let summary = runtime.block_on(async {
         let store = Store::open(&a.data_dir).await?;
-        import::import_file(&store, &a.file, a.name.clone()).await
+        import::store_flight(&store, name, parsed.kind, parsed.links).await
     })?;
     if a.json {
         println!("{}", serde_json::to_string(&summary)?);

@@ -108,22 +108,26 @@ pub fn parse(kind: Kind, bytes: &[u8]) -> Result<Vec<LinkRecords>, ImportError> 
     }
 }
 
-/// Reads, parses and stores `path` as a new flight named `name` (default: the file's stem).
-pub async fn import_file(
-    store: &Store,
-    path: &Path,
-    name: Option<String>,
-) -> anyhow::Result<Summary> {
+/// A file read and parsed, not yet stored.
+#[derive(Debug)]
+pub struct Parsed {
+    pub kind: Kind,
+    /// The file's stem, the flight's name unless one is given.
+    pub stem: String,
+    pub links: Vec<LinkRecords>,
+}
+
+/// Reads and parses `path`: nothing is stored unless the whole file is good.
+pub fn read_file(path: &Path) -> anyhow::Result<Parsed> {
     let bytes =
         std::fs::read(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let kind = detect(path, &bytes);
     let links = parse(kind, &bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let name = name.unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "Imported flight".into())
-    });
-    store_flight(store, name, kind, links).await
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "Imported flight".into());
+    Ok(Parsed { kind, stem, links })
 }
 
 /// Creates the flight (launch site = first fix) and stores every record.
