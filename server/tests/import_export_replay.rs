@@ -102,6 +102,10 @@ fn a_file_that_is_not_a_flight_log_is_refused_naming_the_line() {
     let err = import(dir.path(), &file, &[]).unwrap_err();
     assert!(err.contains("line 2"), "{err}");
     assert!(err.contains("NMEA"), "{err}");
+    assert!(
+        !dir.path().join("homeward.sqlite").exists(),
+        "a refused file leaves no store (and no empty flight) behind"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread")]
