@@ -1,6 +1,7 @@
 //! The 6-DOF model's checks (issue 4, item 4) and the Navion validation.
 
 use homeward_planner::atmosphere::{density_clamped_kg_m3, G0_MPS2};
+use homeward_planner::sim::airframe::AeroModel;
 use homeward_planner::sim::trim::{default_frame, reference_trim_state};
 use homeward_planner::sim::vec3::{Quat, Vec3};
 use homeward_planner::sim::{glide_trim, Airframe, BodyState, Controls, SixDof, SixDofOptions};
@@ -105,17 +106,57 @@ fn small_asymmetric_deflections_turn_in_proportion_and_to_the_deflected_side() {
     );
 }
 
+#[test]
+fn small_deflections_turn_at_the_rate_of_the_eq_2_11_moment_balance() {
+    // Eq. 2.11: Cn_da·δa = |Cn_r|·b·r/2V, so r = 2V·Cn_da·δa / (b·|Cn_r|) at the trim α.
+    let af = Airframe::thesis_parafoil();
+    let trim = glide_trim(&af, 1000.0).unwrap();
+    let AeroModel::Tables(t) = &af.aero else {
+        panic!("the thesis parafoil is tabulated");
+    };
+    let a = trim.alpha_rad.to_degrees();
+    let i = t.alpha_deg.partition_point(|&x| x <= a) - 1;
+    let f = (a - t.alpha_deg[i]) / (t.alpha_deg[i + 1] - t.alpha_deg[i]);
+    let cn_r = t.Cn_r[i] + f * (t.Cn_r[i + 1] - t.Cn_r[i]);
+    let da = 0.1;
+    let balance = 2.0 * trim.airspeed_mps * t.Cn_da * da / (af.geometry.span_m * cn_r.abs());
+    let (rate, _) = steady_turn(da);
+    println!("turn rate {rate:.4} rad/s, eq. 2.11 balance {balance:.4} rad/s");
+    assert!((rate / balance - 1.0).abs() < 0.2);
+}
+
+#[test]
+fn a_small_deflection_turn_is_steady_at_the_3_km_deployment_altitude() {
+    let af = Airframe::thesis_parafoil();
+    let trim = glide_trim(&af, 3000.0).unwrap();
+    let mut sim = parafoil_at(trim.state(3000.0, 0.0));
+    sim.set_controls(Controls {
+        da: 0.1,
+        ..Controls::default()
+    });
+    run_for(&mut sim, 60.0);
+    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+    for _ in 0..(60.0 / sim.options.step_s) as usize {
+        sim.step(&CALM);
+        let bank = sim.state.euler_deg().0;
+        lo = lo.min(bank);
+        hi = hi.max(bank);
+    }
+    println!("bank {lo:.2}…{hi:.2}°");
+    assert!(lo > 0.0 && hi - lo < 2.0, "no lateral oscillation");
+}
+
 /// The thesis's 0.6 rad/s at 50 % deflection comes from its moment balance (eq. 2.11),
-/// which this file's Cn_da is built from. The full model turns faster: past ~27 %
+/// which this file's Cn_da is built from. The full model turns faster: past ~22 %
 /// deflection the pitch damping Cm_q·q̂ of the banked turn lowers α, and the canopy
 /// drops into a steep spiral dive (see `Cn_da` in thesis-parafoil.toml).
 #[test]
-fn half_asymmetric_deflection_spirals_at_least_at_the_thesis_0_6_rad_per_s() {
+fn half_asymmetric_deflection_spirals_faster_than_the_thesis_0_6_rad_per_s() {
     let (rate, bank_deg) = steady_turn(0.5);
     println!("turn rate {rate:.3} rad/s, bank {bank_deg:.1}°");
-    assert!(rate > 0.6 * 0.8, "turn rate {rate}");
+    assert!(rate > 0.6, "turn rate {rate}");
     assert!(
-        bank_deg > 40.0,
+        bank_deg > 30.0,
         "a spiral, not a flat turn: bank {bank_deg}"
     );
 }

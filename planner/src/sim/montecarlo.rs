@@ -188,7 +188,8 @@ pub enum SimError {
 }
 
 /// A 6-DOF canopy ready to open anywhere: the glide trim of the run's airframe (the
-/// airspeed error made physical as a payload mass change, V ∝ √m by eq. 2.8).
+/// airspeed error made physical as a payload mass change, V ∝ √m by eq. 2.8, with the
+/// inertias scaled alike).
 pub struct CanopyStart {
     airframe: Airframe,
     trim: GlideTrim,
@@ -203,7 +204,14 @@ impl CanopyStart {
     ) -> Result<Self, TrimError> {
         let mut af = scenario.airframe.clone();
         let scale = ((kin.airspeed_sl_mps + airspeed_err_mps) / kin.airspeed_sl_mps).max(0.1);
-        af.mass.mass_kg *= scale * scale;
+        // The hanging payload carries most of the inertia too: scale it with the mass.
+        let k = scale * scale;
+        let m = &mut af.mass;
+        m.mass_kg *= k;
+        m.ixx_kg_m2 *= k;
+        m.iyy_kg_m2 *= k;
+        m.izz_kg_m2 *= k;
+        m.ixz_kg_m2 *= k;
         let trim = glide_trim(&af, 0.0)?;
         Ok(Self {
             airframe: af,

@@ -24,14 +24,15 @@ pub struct ServoLinkage {
 }
 
 impl Default for ServoLinkage {
-    /// Full servo travel (±500 µs about 1500, the firmware's STEER_MAX) pulls 25 % of
-    /// the parafoil's asymmetric deflection: the 6-DOF model's linear turn range, just
-    /// short of the spiral dive it shows above ~27 % (thesis-parafoil.toml, `Cn_da`).
+    /// Full servo travel (±500 µs about 1500, the firmware's STEER_MAX) pulls 15 % of
+    /// the parafoil's asymmetric deflection: the 6-DOF model's steady-turn range at the
+    /// 3 km deployment (about 20° of bank), short of the spiral dive it enters from
+    /// ~18 % there (~22 % at 1 km); see thesis-parafoil.toml, `Cn_da`.
     fn default() -> Self {
         Self {
             trim_us: 1500.0,
             throw_us: 500.0,
-            da_at_full_throw: 0.25,
+            da_at_full_throw: 0.15,
             time_constant_s: 0.1,
         }
     }
