@@ -63,6 +63,8 @@ pub struct Ui {
     pub state: FlightState,
     /// (time s since first fix, alt m) for the altitude chart, decimated.
     pub alt_series: Vec<(f64, f64)>,
+    /// Winds measured on the ascent from the tracker fixes, (alt_m, east, north).
+    pub measured_winds: Rc<Vec<(f64, f64, f64)>>,
     pub first_fix_ms: Option<i64>,
     pub status: Option<AutopilotStatus>,
     pub links: Vec<LinkHealth>,
@@ -98,6 +100,7 @@ impl Default for Ui {
             last: None,
             state: FlightState::default(),
             alt_series: Vec::new(),
+            measured_winds: Rc::new(Vec::new()),
             first_fix_ms: None,
             status: None,
             links: Vec::new(),
@@ -134,6 +137,7 @@ pub enum Action {
         state: FlightState,
         alt_series: Vec<(f64, f64)>,
         first_fix_ms: Option<i64>,
+        measured_winds: Option<Vec<(f64, f64, f64)>>,
     },
     Status(AutopilotStatus),
     Link(LinkHealth),
@@ -162,10 +166,12 @@ impl Reducible for Ui {
                 ClickMode::Target => {
                     s.inputs.target_lat_deg = lat;
                     s.inputs.target_lon_deg = lon;
+                    s.inputs.waypoint_moves.clear();
                 }
                 ClickMode::Launch => {
                     s.inputs.launch_lat_deg = lat;
                     s.inputs.launch_lon_deg = lon;
+                    s.inputs.waypoint_moves.clear();
                 }
                 ClickMode::Nothing => return self,
             },
@@ -211,7 +217,11 @@ impl Reducible for Ui {
                 state,
                 alt_series,
                 first_fix_ms,
+                measured_winds,
             } => {
+                if let Some(w) = measured_winds {
+                    s.measured_winds = Rc::new(w);
+                }
                 s.fixes = fixes;
                 s.last = last;
                 s.state = state;
@@ -300,17 +310,25 @@ const SOURCES: [&str; 2] = ["tracker", "autopilot"];
 /// Most points of the altitude chart.
 const CHART_POINTS: usize = 400;
 
+/// The measured winds are re-estimated every this many tracker fixes.
+const WIND_EVERY_FIXES: usize = 30;
+
 /// Recomputes the flight panel's numbers after the tracker fixes changed.
-fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
+/// `all` re-estimates the measured winds too (a whole track changed), otherwise they are
+/// refreshed every `WIND_EVERY_FIXES` fixes.
+fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>, all: bool) {
     let fixes = &shared.tracker;
     let first = fixes.first().map(|f| f.time_ms);
     let series = crate::charts::altitude_series(fixes, CHART_POINTS);
+    let measured_winds =
+        (all || fixes.len() % WIND_EVERY_FIXES == 0).then(|| telemetry::ascent_winds(fixes));
     dispatch.dispatch(Action::Telemetry {
         fixes: fixes.len(),
         last: fixes.last().cloned(),
         state: telemetry::flight_state(fixes, Some(shared.target)),
         alt_series: series,
         first_fix_ms: shared.flight_start_ms.or(first),
+        measured_winds,
     });
 }
 
@@ -407,7 +425,7 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     }
     dispatch.dispatch(Action::Shown(id));
     dispatch.dispatch(Action::Events(events));
-    publish(&s, &dispatch);
+    publish(&s, &dispatch, true);
 }
 
 /// Draws one live fix of the shown flight (newer than what is drawn).
@@ -459,7 +477,7 @@ fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher
                 } else if s.flight_id == Some(flight_id) {
                     apply_fix(&mut s, flight_id, &source, fix);
                     if source == "tracker" {
-                        publish(&s, dispatch);
+                        publish(&s, dispatch, false);
                     }
                     false
                 } else if s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id) {
@@ -497,7 +515,7 @@ fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher
         LiveMessage::Job { job } => {
             if job.kind == "montecarlo" && job.state == "done" {
                 if let (Some(r), Some(m)) = (&job.result, shared.borrow().map.as_ref()) {
-                    m.set_scatter(&crate::charts::scatter_points(r));
+                    m.set_scatter(&crate::geojson::scatter_points(r));
                 }
             }
             dispatch.dispatch(Action::Job(job));
@@ -562,7 +580,7 @@ pub fn replay(
                         if let Some(m) = s.map.as_mut() {
                             m.truncate_tracks(cut);
                         }
-                        publish(&s, &dispatch);
+                        publish(&s, &dispatch, true);
                     }
                 }
                 dispatch.dispatch(Action::Replay(r))
@@ -622,6 +640,7 @@ pub fn app() -> Html {
                     return;
                 };
                 let (d1, d2, d3) = (dispatch.clone(), dispatch.clone(), dispatch.clone());
+                let d4 = dispatch.clone();
                 let view = MapView::new(
                     el.unchecked_ref(),
                     &tiles,
@@ -629,12 +648,20 @@ pub fn app() -> Html {
                         d1.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
                             i.target_lat_deg = lat;
                             i.target_lon_deg = lon;
+                            i.waypoint_moves.clear();
                         })))
                     },
                     move |lat, lon| {
                         d2.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
                             i.launch_lat_deg = lat;
                             i.launch_lon_deg = lon;
+                            i.waypoint_moves.clear();
+                        })))
+                    },
+                    move |k, lat, lon| {
+                        d4.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                            i.waypoint_moves.retain(|m| m.0 != k);
+                            i.waypoint_moves.push((k, lat, lon));
                         })))
                     },
                 );

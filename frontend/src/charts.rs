@@ -96,23 +96,6 @@ pub fn altitude_series(fixes: &[Fix], max_points: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Landing points (lat, lon) of a Monte Carlo job's GeoJSON result: its Point features.
-pub fn scatter_points(result: &serde_json::Value) -> Vec<(f64, f64)> {
-    result["features"]
-        .as_array()
-        .map(|features| {
-            features
-                .iter()
-                .filter(|f| f["geometry"]["type"] == "Point")
-                .filter_map(|f| {
-                    let c = &f["geometry"]["coordinates"];
-                    Some((c[1].as_f64()?, c[0].as_f64()?))
-                })
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,15 +132,6 @@ mod tests {
             path_d(&[(0.0, 0.0), (5.0, 1.0), (10.0, 0.5)], &x, &y),
             "M0.0 50.0 L50.0 0.0 L100.0 25.0"
         );
-    }
-
-    #[test]
-    fn a_monte_carlo_result_gives_its_point_features_as_lat_lon() {
-        let r = serde_json::json!({"type": "FeatureCollection", "features": [
-            {"type": "Feature", "geometry": {"type": "Point", "coordinates": [-103.2, 39.5]}},
-            {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[0, 0], [1, 1]]}}
-        ]});
-        assert_eq!(scatter_points(&r), vec![(39.5, -103.2)]);
     }
 
     #[test]

@@ -4,6 +4,7 @@ mod api;
 mod app;
 mod charts;
 mod decimate;
+mod geojson;
 mod grid;
 mod live;
 mod map_view;

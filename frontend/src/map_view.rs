@@ -15,6 +15,7 @@ use wasm_bindgen::JsCast;
 use web_sys::HtmlElement;
 
 use crate::decimate::track_for_display;
+use crate::geojson::polygon_rings;
 use crate::grid;
 use crate::plan::{PathPoint, PlanView};
 use crate::tiles::{TileSource, OFFLINE_TEMPLATE, TRANSPARENT_PIXEL};
@@ -154,16 +155,19 @@ pub struct MapView {
     live: HashMap<String, LiveTrack>,
     plan: Option<PlanView>,
     corridor_alt_m: Option<f64>,
+    on_waypoint: std::rc::Rc<dyn Fn(usize, f64, f64)>,
 }
 
 impl MapView {
     /// Creates the map with its background, an empty group per layer (all shown), and
-    /// the launch and target markers, whose drags are reported to the callbacks.
+    /// the launch and target markers; drags of these and of the waypoints are reported to
+    /// the callbacks.
     pub fn new(
         el: &HtmlElement,
         tiles: &TileSource,
         on_target: impl Fn(f64, f64) + 'static,
         on_launch: impl Fn(f64, f64) + 'static,
+        on_waypoint: impl Fn(usize, f64, f64) + 'static,
     ) -> Result<Self, JsValue> {
         let map = Map::new_with_element(el, &MapOptions::default())?;
         map.set_view(&ll(START_VIEW.0, START_VIEW.1), START_VIEW.2);
@@ -189,6 +193,9 @@ impl MapView {
         }
         let target = div_marker(&ll(START_VIEW.0, START_VIEW.1), "hw-target", true, "target");
         let launch = div_marker(&ll(START_VIEW.0, START_VIEW.1), "hw-launch", true, "launch");
+        // Above the waypoints, which crowd around the target near the end of the descent.
+        target.set_z_index_offset(1000.0);
+        launch.set_z_index_offset(1000.0);
         for (m, cb) in [
             (&target, Box::new(on_target) as Box<dyn Fn(f64, f64)>),
             (&launch, Box::new(on_launch)),
@@ -208,6 +215,7 @@ impl MapView {
             live: HashMap::new(),
             plan: None,
             corridor_alt_m: None,
+            on_waypoint: std::rc::Rc::new(on_waypoint),
         })
     }
 
@@ -317,11 +325,26 @@ impl MapView {
             );
             self.add(LayerId::Waypoints, &l);
         }
-        for w in &plan.waypoints {
-            self.add(
-                LayerId::Waypoints,
-                &dot(&ll(w.lat_deg, w.lon_deg), "#e377c2", "hw-waypoint", 5.0),
+        // Every waypoint but the last (the target itself) can be dragged.
+        let last = plan.waypoints.len().saturating_sub(1);
+        for (i, w) in plan.waypoints.iter().enumerate() {
+            let at = ll(w.lat_deg, w.lon_deg);
+            if i == last {
+                self.add(LayerId::Waypoints, &dot(&at, "#e377c2", "hw-waypoint", 5.0));
+                continue;
+            }
+            let m = div_marker(
+                &at,
+                "hw-waypoint hw-waypoint-drag",
+                true,
+                &format!("waypoint {}", i + 1),
             );
+            let (marker, cb) = (m.clone(), self.on_waypoint.clone());
+            m.on_drag_end(Box::new(move |_| {
+                let p = marker.get_lat_lng();
+                cb(i, p.lat(), p.lng());
+            }));
+            self.add(LayerId::Waypoints, &m);
         }
         if plan.unguided.len() > 1 {
             let l = Polyline::new_with_options(
@@ -498,6 +521,11 @@ impl MapView {
         put(&p.landing, "hw-live-landing", "#8c564b");
         put(&p.landing_if_released_now, "hw-live-release", "#ff9896");
         put(&p.burst, "hw-live-burst", "#ff7f0e");
+        for ring in p.reachable_region.iter().flat_map(polygon_rings) {
+            let latlngs: js_sys::Array = ring.iter().map(|q| ll(q.0, q.1)).collect();
+            let opts = poly_opts("#8c564b", "hw-region hw-live-region", 0.15, Some("5 3"));
+            g.add_layer(Polygon::new_with_options(&latlngs, &opts).unchecked_ref());
+        }
     }
 
     /// Draws Monte Carlo landing points.

@@ -5,7 +5,10 @@
 
 use homeward_planner::geo::{GeoPoint, LocalFrame};
 use homeward_planner::mission::{plan_scenario, predict_scenario, Plan};
-use homeward_planner::predict::{State, Trajectory};
+use homeward_planner::predict::balloon::{BalloonSpec, Gas};
+use homeward_planner::predict::final_approach::FinalApproach;
+use homeward_planner::predict::parafoil::{Parafoil, Steering};
+use homeward_planner::predict::{predict, Stage, State, Trajectory};
 use homeward_planner::region::{Convex, Uncertainty};
 use homeward_planner::scenario::{
     parse_wind_file, Ascent, DeployAlt, FreeFallSpec, ParachuteSpec, ParafoilSpec, PlanSpec,
@@ -36,6 +39,8 @@ pub struct PlanInputs {
     pub launch_time_ms: i64,
     pub ascent_rate_mps: f64,
     pub burst_alt_m: f64,
+    /// Balloon physics instead of the constant rate and burst altitude above.
+    pub balloon: Option<BalloonSpec>,
     pub mass_kg: f64,
     pub drag_coefficient: f64,
     pub area_m2: f64,
@@ -55,6 +60,9 @@ pub struct PlanInputs {
     pub stage_m: f64,
     pub wind_format: WindFormat,
     pub wind_text: String,
+    /// Waypoints moved by hand on the map: (index in the mission, lat, lon). The guided
+    /// path is flown through them; moving the target or the launch clears them.
+    pub waypoint_moves: Vec<(usize, f64, f64)>,
 }
 
 impl Default for PlanInputs {
@@ -67,6 +75,7 @@ impl Default for PlanInputs {
             launch_time_ms: 0,
             ascent_rate_mps: 5.0,
             burst_alt_m: 28_000.0,
+            balloon: None,
             mass_kg: 5.0,
             drag_coefficient: 0.8,
             area_m2: 0.0465,
@@ -89,9 +98,21 @@ impl Default for PlanInputs {
             stage_m: 100.0,
             wind_format: WindFormat::Table,
             wind_text: DEFAULT_WIND_TABLE.to_string(),
+            waypoint_moves: Vec::new(),
         }
     }
 }
+
+/// A 1200 g latex balloon on helium lifting the example's 5 kg payload: what the panel
+/// offers when balloon physics is switched on.
+pub const DEFAULT_BALLOON: BalloonSpec = BalloonSpec {
+    balloon_mass_kg: 1.2,
+    burst_diameter_m: 8.63,
+    drag_coefficient: 0.3,
+    gas: Gas::Helium,
+    payload_mass_kg: 5.0,
+    free_lift_kg: 1.5,
+};
 
 /// A region polygon to draw: `kind` is `landing` or `corridor`.
 #[derive(Debug, Clone, PartialEq)]
@@ -146,10 +167,17 @@ impl PlanInputs {
                 lon_deg: self.launch_lon_deg,
                 alt_m: self.launch_alt_m,
             },
-            ascent: Ascent {
-                rate_mps: Some(self.ascent_rate_mps),
-                burst_alt_m: Some(self.burst_alt_m),
-                balloon: None,
+            ascent: match self.balloon {
+                Some(b) => Ascent {
+                    rate_mps: None,
+                    burst_alt_m: None,
+                    balloon: Some(b),
+                },
+                None => Ascent {
+                    rate_mps: Some(self.ascent_rate_mps),
+                    burst_alt_m: Some(self.burst_alt_m),
+                    balloon: None,
+                },
             },
             free_fall: Some(FreeFallSpec {
                 mass_kg: self.mass_kg,
@@ -331,10 +359,76 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
                 .collect();
             view.guided = all_points(&plan.guided);
             view.guided_miss_m = Some(plan.guided_miss_m);
+            if !inputs.waypoint_moves.is_empty() {
+                fly_moved_waypoints(inputs, &plan, wind.as_ref(), &mut view);
+            }
         }
         Err(e) => view.error = Some(e.to_string()),
     }
     view
+}
+
+/// Applies the hand-moved waypoints to the mission and flies the guided path through them
+/// from the planned deployment point (the regions stay those of the plan).
+fn fly_moved_waypoints(
+    inputs: &PlanInputs,
+    plan: &Plan,
+    wind: &dyn WindField,
+    view: &mut PlanView,
+) {
+    // The last item is the target itself: it moves with the target, not by hand.
+    let last = view.waypoints.len().saturating_sub(1);
+    for &(i, lat, lon) in &inputs.waypoint_moves {
+        if let Some(w) = view.waypoints.get_mut(i).filter(|_| i < last) {
+            w.lat_deg = lat;
+            w.lon_deg = lon;
+        }
+    }
+    let Some(deploy) = plan.prediction.deployment else {
+        return;
+    };
+    let ground = inputs.target_alt_m;
+    let points = view
+        .waypoints
+        .iter()
+        .map(|w| GeoPoint {
+            lat_deg: w.lat_deg,
+            lon_deg: w.lon_deg,
+            alt_m: w.alt_m,
+        })
+        .collect();
+    let stages: Vec<Box<dyn Stage>> = vec![
+        Box::new(Parafoil {
+            canopy: homeward_planner::canopy::CanopyPerformance {
+                airspeed_mps: inputs.airspeed_mps,
+                sink_mps: inputs.sink_mps,
+                density_scaled: true,
+            },
+            steering: Steering::Waypoints {
+                points,
+                capture_radius_m: inputs.capture_radius_m,
+            },
+            end_alt_m: ground + inputs.final_approach_agl_m,
+        }),
+        Box::new(FinalApproach {
+            sink_mps: inputs.sink_mps,
+            end_alt_m: ground,
+        }),
+    ];
+    match predict(deploy, &stages, wind) {
+        Ok(t) => {
+            view.guided = all_points(&t);
+            view.guided_miss_m = t.landing().map(|l| {
+                homeward_planner::geo::ground_distance_m(
+                    l.lat_deg,
+                    l.lon_deg,
+                    inputs.target_lat_deg,
+                    inputs.target_lon_deg,
+                )
+            });
+        }
+        Err(e) => view.error = Some(format!("moved waypoints: {e}")),
+    }
 }
 
 /// Parses the name of a wind format as the panel's selector spells it.
@@ -445,6 +539,58 @@ mod tests {
         });
         let e = v.error.unwrap();
         assert!(e.contains("line 4"), "{e}");
+    }
+
+    #[test]
+    fn balloon_physics_replaces_the_fixed_burst_altitude() {
+        let v = compute(&PlanInputs {
+            balloon: Some(DEFAULT_BALLOON),
+            ..PlanInputs::default()
+        });
+        let burst = v.burst.unwrap().2;
+        // More free lift means more gas and a faster rise.
+        let w = compute(&PlanInputs {
+            balloon: Some(BalloonSpec {
+                free_lift_kg: 3.0,
+                ..DEFAULT_BALLOON
+            }),
+            ..PlanInputs::default()
+        });
+        assert!(
+            (burst - 28_000.0).abs() > 1.0,
+            "burst {burst} from the balloon, not the form"
+        );
+        assert!(
+            w.ascent.len() < v.ascent.len(),
+            "more free lift rises faster"
+        );
+    }
+
+    #[test]
+    fn a_waypoint_moved_by_hand_bends_the_guided_path_but_not_the_corridors() {
+        let plain = compute(&PlanInputs::default());
+        let w = plain.waypoints[1];
+        let moved = compute(&PlanInputs {
+            waypoint_moves: vec![(1, w.lat_deg + 0.02, w.lon_deg)],
+            ..PlanInputs::default()
+        });
+        assert_eq!(moved.waypoints[1].lat_deg, w.lat_deg + 0.02);
+        assert_eq!(moved.regions, plain.regions);
+        assert_ne!(moved.guided, plain.guided);
+        // The guided path now reaches further north.
+        let north = |v: &PlanView| v.guided.iter().map(|p| p.0).fold(f64::MIN, f64::max);
+        assert!(north(&moved) > north(&plain));
+    }
+
+    #[test]
+    fn the_target_item_cannot_be_moved_by_hand() {
+        let plain = compute(&PlanInputs::default());
+        let last = plain.waypoints.len() - 1;
+        let moved = compute(&PlanInputs {
+            waypoint_moves: vec![(last, 40.0, -103.0)],
+            ..PlanInputs::default()
+        });
+        assert_eq!(moved.waypoints[last], plain.waypoints[last]);
     }
 
     #[test]

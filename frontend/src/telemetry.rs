@@ -4,6 +4,9 @@
 
 use homeward_planner::canopy::density_speed_factor;
 use homeward_planner::geo::{bearing_deg, ground_distance_m};
+use homeward_planner::replay::{WIND_BIN_M, WIND_MIN_SPAN_S};
+use homeward_planner::track::Fix as TrackFix;
+use homeward_planner::wind::ascent::winds_from_ascent;
 use homeward_wire::Fix;
 
 /// Window over which vertical rate and ground speed are averaged, ms.
@@ -95,6 +98,30 @@ pub fn flight_state(fixes: &[Fix], target: Option<(f64, f64)>) -> FlightState {
     }
 }
 
+/// Winds measured on the ascent so far, (alt_m, east_mps, north_mps) per altitude bin, by
+/// the planner's own estimator (a free balloon drifts with the air); fixes without an
+/// altitude are skipped.
+pub fn ascent_winds(fixes: &[Fix]) -> Vec<(f64, f64, f64)> {
+    let Some(t0) = fixes.first().map(|f| f.time_ms) else {
+        return Vec::new();
+    };
+    let track: Vec<TrackFix> = fixes
+        .iter()
+        .filter_map(|f| {
+            Some(TrackFix {
+                t_s: (f.time_ms - t0) as f64 / 1000.0,
+                lat_deg: f.lat_deg,
+                lon_deg: f.lon_deg,
+                alt_m: f.alt_m?,
+            })
+        })
+        .collect();
+    winds_from_ascent(&track, WIND_BIN_M, WIND_MIN_SPAN_S)
+        .levels()
+        .map(|(z, w)| (z, w.east_mps, w.north_mps))
+        .collect()
+}
+
 /// Age of the last received byte, seconds, as the link panel shows it.
 pub fn age_s(now_ms: i64, last_rx_ms: Option<i64>) -> Option<f64> {
     last_rx_ms.map(|t| ((now_ms - t) as f64 / 1000.0).max(0.0))
@@ -165,6 +192,20 @@ mod tests {
         let s = flight_state(&fixes, Some((0.0, 1.0)));
         assert!((s.bearing_to_target_deg.unwrap() - 90.0).abs() < 1e-9);
         assert!((s.distance_to_target_m.unwrap() - 111_195.08).abs() < 1.0);
+    }
+
+    #[test]
+    fn a_balloon_drifting_east_at_10_m_s_measures_a_wind_toward_the_east() {
+        // Rising 5 m/s for 20 minutes while moving 10 m/s east (0.000117°/s of longitude at 39.6°N).
+        let per_s = 10.0 / (111_195.08 * 39.6f64.to_radians().cos());
+        let fixes: Vec<Fix> = (0..1200)
+            .map(|t| fix(t, 39.6, -104.0 + per_s * t as f64, 1600.0 + 5.0 * t as f64))
+            .collect();
+        let w = ascent_winds(&fixes);
+        assert!(w.len() > 10);
+        for (_, e, n) in &w {
+            assert!((e - 10.0).abs() < 0.05 && n.abs() < 0.05, "{e} {n}");
+        }
     }
 
     #[test]

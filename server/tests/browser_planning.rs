@@ -31,7 +31,8 @@ const COUNTS: &str = "if (!document.getElementById('plan-summary')) return { cor
     landing: document.querySelectorAll('path.hw-landing').length, \
     landing_robust: document.querySelectorAll('path.hw-landing.hw-robust').length, \
     corridors: document.querySelectorAll('path.hw-corridor').length, \
-    waypoints: document.querySelectorAll('path.hw-waypoint').length, \
+    waypoints: document.querySelectorAll('.hw-waypoint').length, \
+    guided_d: [...document.querySelectorAll('path.hw-guided')].map(p => p.getAttribute('d')), \
     summary: document.getElementById('plan-summary').dataset, \
     landing_d: [...document.querySelectorAll('path.hw-landing')].map(p => p.getAttribute('d')), \
     corridor_d: [...document.querySelectorAll('path.hw-corridor')].map(p => p.getAttribute('d')), \
@@ -108,6 +109,36 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     assert!(lat(&after) > lat(&before), "target moved north");
     assert_ne!(after["corridor_d"], before["corridor_d"], "corridors follow the target");
     assert_eq!(after["landing_d"], before["landing_d"], "the landing region does not");
+
+    // Dragging the first waypoint bends the guided path; the corridors stay.
+    let waypoint = browser
+        .client
+        .find(Locator::Css(".hw-waypoint-drag"))
+        .await
+        .unwrap();
+    let drag = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveToElement {
+            element: waypoint,
+            duration: None,
+            x: 0.0,
+            y: 0.0,
+        })
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        })
+        .then(step(0.0, -5.0))
+        .then(step(0.0, -10.0))
+        .then(step(0.0, -10.0))
+        .then(PointerAction::Up {
+            button: MOUSE_BUTTON_LEFT,
+        });
+    browser.client.perform_actions(drag).await.unwrap();
+    let bent = wait_for(Duration::from_secs(10), "the guided path through the moved waypoint", || async {
+        let v = browser.js(COUNTS).await;
+        (v["guided_d"] != after["guided_d"]).then_some(v)
+    })
+    .await;
+    assert_eq!(bent["corridor_d"], after["corridor_d"], "corridors unchanged by a waypoint");
 
     // A fix from the tracker gives the flight panel an altitude to show.
     for i in 0..3 {

@@ -37,6 +37,9 @@ fn axes(
 
 /// Altitude (display units) against minutes since the first fix.
 pub fn altitude_chart(series: &[(f64, f64)], units: Units) -> Html {
+    if series.len() < 2 {
+        return html! { <div id="alt-chart" class="chart-empty">{"altitude chart: waiting for fixes"}</div> };
+    }
     let pts: Vec<(f64, f64)> = series
         .iter()
         .map(|(t, a)| (t / 60.0, units.alt_value(*a)))

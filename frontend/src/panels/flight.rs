@@ -27,11 +27,13 @@ pub fn view(ui: &Ui) -> Html {
         .as_ref()
         .and_then(|p| p.sea_level_descent_rate_mps)
         .or(s.sea_level_descent_rate_mps);
+    // The server's estimate when it sends one, else the console's own from the fixes.
     let measured = ui
         .prediction
         .as_ref()
         .map(|p| p.measured_winds.clone())
-        .unwrap_or_default();
+        .filter(|w| !w.is_empty())
+        .unwrap_or_else(|| ui.measured_winds.to_vec());
     html! {
         <div id="flight">
             <table class="readout">

@@ -3,6 +3,7 @@
 
 use std::rc::Rc;
 
+use homeward_planner::predict::balloon::Gas;
 use homeward_planner::scenario::WindFormat;
 use yew::prelude::*;
 
@@ -213,6 +214,57 @@ fn summary(ui: &Ui) -> Html {
     }
 }
 
+fn ascent(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let i = &ui.inputs;
+    let f = |id, label, value, kind, set: Setter| field(ui, dispatch, id, label, value, kind, set);
+    let on_balloon = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let on = e
+                .target_unchecked_into::<web_sys::HtmlInputElement>()
+                .checked();
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                i.balloon = on.then_some(plan::DEFAULT_BALLOON);
+            })));
+        })
+    };
+    let on_gas = {
+        let d = dispatch.clone();
+        Callback::from(move |e: Event| {
+            let hydrogen = e
+                .target_unchecked_into::<web_sys::HtmlSelectElement>()
+                .value()
+                == "hydrogen";
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                if let Some(b) = &mut i.balloon {
+                    b.gas = if hydrogen { Gas::Hydrogen } else { Gas::Helium };
+                }
+            })));
+        })
+    };
+    html! {
+        <fieldset><legend>{"Ascent"}</legend>
+            <label class="field"><span>{"Balloon physics"}</span>
+                <input id="balloon" type="checkbox" checked={i.balloon.is_some()} onchange={on_balloon} /></label>
+            if let Some(b) = i.balloon {
+                { f("balloon-mass", "Balloon mass", b.balloon_mass_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.balloon_mass_kg = v }) }
+                { f("burst-diameter", "Burst diameter", b.burst_diameter_m, Kind::Length, |i, v| if let Some(b) = &mut i.balloon { b.burst_diameter_m = v }) }
+                { f("balloon-cd", "Balloon drag coefficient", b.drag_coefficient, Kind::Plain(""), |i, v| if let Some(b) = &mut i.balloon { b.drag_coefficient = v }) }
+                { f("payload-mass", "Payload mass", b.payload_mass_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.payload_mass_kg = v }) }
+                { f("free-lift", "Free lift", b.free_lift_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.free_lift_kg = v }) }
+                <label class="field"><span>{"Gas"}</span>
+                    <select id="gas" onchange={on_gas}>
+                        <option value="helium" selected={b.gas == Gas::Helium}>{"helium"}</option>
+                        <option value="hydrogen" selected={b.gas == Gas::Hydrogen}>{"hydrogen"}</option>
+                    </select></label>
+            } else {
+                { f("ascent-rate", "Ascent rate", i.ascent_rate_mps, Kind::Rate, |i, v| i.ascent_rate_mps = v) }
+                { f("burst-alt", "Burst altitude", i.burst_alt_m, Kind::Length, |i, v| i.burst_alt_m = v) }
+            }
+        </fieldset>
+    }
+}
+
 pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, fit_plan: &Callback<MouseEvent>) -> Html {
     let i = &ui.inputs;
     let f = |id, label, value, kind, set: Setter| field(ui, dispatch, id, label, value, kind, set);
@@ -241,10 +293,7 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, fit_plan: &Callback<Mo
                 { f("launch-alt", "Altitude", i.launch_alt_m, Kind::Length, |i, v| i.launch_alt_m = v) }
                 { launch_time(ui, dispatch) }
             </fieldset>
-            <fieldset><legend>{"Ascent"}</legend>
-                { f("ascent-rate", "Ascent rate", i.ascent_rate_mps, Kind::Rate, |i, v| i.ascent_rate_mps = v) }
-                { f("burst-alt", "Burst altitude", i.burst_alt_m, Kind::Length, |i, v| i.burst_alt_m = v) }
-            </fieldset>
+            { ascent(ui, dispatch) }
             <fieldset><legend>{"Free fall"}</legend>
                 { f("mass", "Mass", i.mass_kg, Kind::Plain("kg"), |i, v| i.mass_kg = v) }
                 { f("cd", "Drag coefficient", i.drag_coefficient, Kind::Plain(""), |i, v| i.drag_coefficient = v) }
