@@ -174,7 +174,7 @@ impl GpsReceiver {
             east_m: pos.y + self.err_e,
             alt_m: alt,
             course_deg: ve.atan2(vn).to_degrees().rem_euclid(360.0),
-            ground_speed_mps: vn.hypot(ve),
+            ground_speed_mps: (vn * vn + ve * ve).sqrt(),
             climb_mps: -vd,
         }
     }

@@ -27,7 +27,8 @@ impl<'a, W: WindField + ?Sized> PerturbedWind<'a, W> {
 impl<W: WindField + ?Sized> WindField for PerturbedWind<'_, W> {
     fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
         let w = self.base.wind_at(t_s, lat_deg, lon_deg, alt_m);
-        let speed = w.east_mps.hypot(w.north_mps);
+        // sqrt rather than hypot: no overflow risk at wind speeds, and hypot is slow.
+        let speed = (w.east_mps * w.east_mps + w.north_mps * w.north_mps).sqrt();
         if speed == 0.0 {
             return w;
         }
