@@ -320,8 +320,8 @@ fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>, all: bool) {
     let fixes = &shared.tracker;
     let first = fixes.first().map(|f| f.time_ms);
     let series = crate::charts::altitude_series(fixes, CHART_POINTS);
-    let measured_winds =
-        (all || fixes.len() % WIND_EVERY_FIXES == 0).then(|| telemetry::ascent_winds(fixes));
+    let measured_winds = (all || fixes.len().is_multiple_of(WIND_EVERY_FIXES))
+        .then(|| telemetry::ascent_winds(fixes));
     dispatch.dispatch(Action::Telemetry {
         fixes: fixes.len(),
         last: fixes.last().cloned(),
