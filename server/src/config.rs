@@ -51,7 +51,12 @@ pub struct ServeConfig {
     pub static_dir: PathBuf,
     pub tile_url: Option<String>,
     pub tile_attribution: Option<String>,
+    /// Simulated seconds per real second of the demo flight (used when no device is given).
+    pub demo_speed: f64,
 }
+
+/// The demo flight runs this many times faster than real time: a full flight in minutes.
+pub const DEFAULT_DEMO_SPEED: f64 = 20.0;
 
 pub const DEFAULT_BIND: &str = "127.0.0.1:8080";
 
@@ -87,6 +92,7 @@ pub fn resolve(
         static_dir: static_dir.or(file.static_dir).unwrap_or(default_static_dir),
         tile_url: tile_url.or(file.tile_url),
         tile_attribution: file.tile_attribution,
+        demo_speed: DEFAULT_DEMO_SPEED,
     })
 }
 

@@ -45,6 +45,9 @@ struct ServeArgs {
     /// Leaflet tile URL template, e.g. https://tile.example.org/{z}/{x}/{y}.png.
     #[arg(long, env = "HOMEWARD_TILE_URL")]
     tile_url: Option<String>,
+    /// Simulated seconds per real second for the demo flight (when no device is given).
+    #[arg(long, env = "HOMEWARD_DEMO_SPEED", default_value_t = homeward_server::config::DEFAULT_DEMO_SPEED)]
+    demo_speed: f64,
     /// TOML file with any of the settings above (flags and environment win).
     #[arg(long, env = "HOMEWARD_CONFIG")]
     config: Option<PathBuf>,
@@ -75,6 +78,14 @@ fn main() -> anyhow::Result<()> {
         a.tile_url,
         PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../static")),
     )?;
+    let cfg = config::ServeConfig {
+        demo_speed: a.demo_speed,
+        ..cfg
+    };
+    anyhow::ensure!(
+        cfg.demo_speed > 0.0 && cfg.demo_speed <= 1000.0,
+        "--demo-speed must be in (0, 1000]"
+    );
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
     runtime.block_on(serve::serve(cfg))
 }

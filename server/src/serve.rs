@@ -37,26 +37,35 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         latest_status: Default::default(),
     };
 
-    let tracker_spec = match cfg.tracker.clone() {
-        Some(spec) => spec,
-        None => {
-            let path = demo::start()?;
-            info!(device = %path.display(), "no tracker given: demo flight on a pseudo-terminal");
-            SerialSpec {
-                path,
-                baud: DEFAULT_BAUD,
-            }
+    // With no device at all, the demo flight provides both links through pseudo-terminals.
+    let (tracker_spec, autopilot_spec) = match (cfg.tracker.clone(), cfg.autopilot.clone()) {
+        (None, None) => {
+            let links = demo::start(cfg.demo_speed)?;
+            info!(tracker = %links.tracker.display(), autopilot = %links.autopilot.display(), speed = cfg.demo_speed,
+                "no device given: demo flight (simulated vehicle running the firmware) on pseudo-terminals");
+            (
+                Some(SerialSpec {
+                    path: links.tracker,
+                    baud: DEFAULT_BAUD,
+                }),
+                Some(SerialSpec {
+                    path: links.autopilot,
+                    baud: 57_600,
+                }),
+            )
         }
+        given => given,
     };
-    tokio::spawn(runner::run(
-        tracker::LINK,
-        tracker_spec,
-        NmeaCodec::new(),
-        ctx.clone(),
-        None,
-    ));
-
-    let uplink = match cfg.autopilot.clone() {
+    if let Some(spec) = tracker_spec {
+        tokio::spawn(runner::run(
+            tracker::LINK,
+            spec,
+            NmeaCodec::new(),
+            ctx.clone(),
+            None,
+        ));
+    }
+    let uplink = match autopilot_spec {
         Some(spec) => {
             let (uplink, rx) = Uplink::new();
             let codec = MavlinkCodec::new(uplink.frames.clone());

@@ -5,6 +5,7 @@
 
 use homeward_firmware::autopilot::{Autopilot, Outputs};
 use homeward_firmware::link::{Link, Sink};
+use homeward_firmware::params::{Param, ParamError};
 use homeward_firmware::storage::RamEeprom;
 
 /// Collects the frames the vehicle sends.
@@ -62,6 +63,11 @@ impl VirtualVehicle {
         let outputs = self.ap.tick(now_ms, &mut self.eeprom);
         self.link.tick(now_ms, &mut self.ap, out);
         outputs
+    }
+
+    /// Sets a parameter as PARAM_SET would (checked against its limits, saved to EEPROM).
+    pub fn set_param(&mut self, p: Param, value: f32) -> Result<(), ParamError> {
+        self.ap.set_param(p, value, &mut self.eeprom)
     }
 
     pub fn eeprom(&self) -> &RamEeprom {

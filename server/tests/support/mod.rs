@@ -93,6 +93,11 @@ impl FakeSerial {
         }
     }
 
+    /// Another handle on the master end, for a writer on another thread.
+    pub fn master_clone(&mut self) -> std::os::fd::OwnedFd {
+        self.writer.try_clone().expect("dup master").into()
+    }
+
     pub fn write(&mut self, bytes: &[u8]) {
         self.writer.write_all(bytes).expect("write to pty");
         self.writer.flush().expect("flush pty");

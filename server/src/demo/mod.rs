@@ -8,22 +8,17 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Context;
+use nix::fcntl::{fcntl, FcntlArg, FdFlag};
 use nix::pty::openpty;
 use nix::sys::termios::{cfmakeraw, tcgetattr, tcsetattr, SetArg};
 
 use crate::decode::nmea::with_checksum;
 
-/// Launch site of the demo: Deer Trail, Colorado, where the EOSS flights start.
-const LAUNCH_LAT_DEG: f64 = 39.62;
-const LAUNCH_LON_DEG: f64 = -104.04;
-const LAUNCH_ALT_M: f64 = 1580.0;
-const ASCENT_RATE_MPS: f64 = 5.0;
-const DESCENT_RATE_MPS: f64 = 8.0;
-/// The demo is short: it turns round 3 km above the site.
-const CEILING_ABOVE_SITE_M: f64 = 3000.0;
-const METRES_PER_DEG_LAT: f64 = 111_320.0;
+mod flight;
 
-/// One generated position of the demo flight.
+pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG};
+
+/// One position of the demo flight, as the tracker reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DemoPoint {
     pub lat_deg: f64,
@@ -31,49 +26,6 @@ pub struct DemoPoint {
     pub alt_m: f64,
     pub course_deg: f64,
     pub speed_mps: f64,
-}
-
-/// Wind that grows with height (east 6 m/s + 4 m/s per km, north 2 m/s).
-fn wind_mps(height_m: f64) -> (f64, f64) {
-    (6.0 + 4.0 * height_m / 1000.0, 2.0)
-}
-
-/// Height above the site `t_s` seconds after launch, or `None` once landed.
-fn height_at(t_s: f64) -> Option<f64> {
-    let t_top = CEILING_ABOVE_SITE_M / ASCENT_RATE_MPS;
-    let t_land = t_top + CEILING_ABOVE_SITE_M / DESCENT_RATE_MPS;
-    if t_s <= t_top {
-        Some(ASCENT_RATE_MPS * t_s)
-    } else if t_s <= t_land {
-        Some(CEILING_ABOVE_SITE_M - DESCENT_RATE_MPS * (t_s - t_top))
-    } else {
-        None
-    }
-}
-
-/// The demo flight, one point per second from launch to landing: a balloon drifting with a
-/// wind that strengthens with height (integrated one second at a time).
-pub fn flight() -> Vec<DemoPoint> {
-    let (mut east_m, mut north_m) = (0.0, 0.0);
-    let mut points = Vec::new();
-    let mut t = 0.0;
-    while let Some(h) = height_at(t) {
-        let (we, wn) = wind_mps(h);
-        let lat_deg = LAUNCH_LAT_DEG + north_m / METRES_PER_DEG_LAT;
-        let lon_deg =
-            LAUNCH_LON_DEG + east_m / (METRES_PER_DEG_LAT * LAUNCH_LAT_DEG.to_radians().cos());
-        points.push(DemoPoint {
-            lat_deg,
-            lon_deg,
-            alt_m: LAUNCH_ALT_M + h,
-            course_deg: we.atan2(wn).to_degrees().rem_euclid(360.0),
-            speed_mps: we.hypot(wn),
-        });
-        east_m += we;
-        north_m += wn;
-        t += 1.0;
-    }
-    points
 }
 
 /// The GGA and RMC sentences (with checksums and CR LF) for one point at a UTC time.
@@ -117,6 +69,12 @@ pub struct Pty {
 /// Opens a PTY pair in raw mode (no echo, no line editing), like a serial cable.
 pub fn open_pty() -> anyhow::Result<Pty> {
     let pair = openpty(None, None).context("cannot open a pseudo-terminal")?;
+    // openpty does not set close-on-exec: without it every child process would hold the
+    // master open, and the reader would never see the cable "unplugged".
+    for fd in [&pair.master, &pair.slave] {
+        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC))
+            .context("cannot set close-on-exec on the PTY")?;
+    }
     let mut tio = tcgetattr(&pair.slave)?;
     cfmakeraw(&mut tio);
     tcsetattr(&pair.slave, SetArg::TCSANOW, &tio)?;
@@ -128,30 +86,67 @@ pub fn open_pty() -> anyhow::Result<Pty> {
     })
 }
 
-/// Starts the demo writer on its own thread; returns the device path for the tracker link.
-pub fn start() -> anyhow::Result<PathBuf> {
-    let pty = open_pty()?;
-    let path = pty.slave_path.clone();
+/// Where the demo's two links can be opened.
+pub struct DemoLinks {
+    pub tracker: PathBuf,
+    pub autopilot: PathBuf,
+}
+
+/// Starts the demo flight on its own thread at `speed` × real time; the tracker NMEA and
+/// the vehicle's MAVLink go into two pseudo-terminals, and what the ground station sends
+/// on the autopilot one reaches the vehicle.
+pub fn start(speed: f64) -> anyhow::Result<DemoLinks> {
+    let tracker = open_pty()?;
+    let autopilot = open_pty()?;
+    let links = DemoLinks {
+        tracker: tracker.slave_path.clone(),
+        autopilot: autopilot.slave_path.clone(),
+    };
+    nix::fcntl::fcntl(
+        &autopilot.master,
+        nix::fcntl::FcntlArg::F_SETFL(nix::fcntl::OFlag::O_NONBLOCK | nix::fcntl::OFlag::O_RDWR),
+    )
+    .context("cannot make the demo autopilot PTY non-blocking")?;
+    let mut flight = DemoFlight::new()?;
     std::thread::Builder::new()
         .name("demo-flight".into())
         .spawn(move || {
-            let mut out = std::fs::File::from(pty.master);
-            let _slave = pty.slave;
-            for p in flight() {
-                for s in sentences(&p, chrono::Utc::now()) {
-                    if out.write_all(s.as_bytes()).is_err() {
-                        return;
-                    }
-                }
-                std::thread::sleep(Duration::from_secs(1));
-            }
-            tracing::info!("demo flight landed");
-            // Keep the PTY open so the tracker link stays connected and idle.
+            let (_ts, _as) = (tracker.slave, autopilot.slave);
+            let mut gps_out = std::fs::File::from(tracker.master);
+            let mut ap_io = std::fs::File::from(autopilot.master);
+            let epoch_ms = chrono::Utc::now().timestamp_millis();
+            let start = std::time::Instant::now();
+            let mut buf = [0u8; 1024];
+            let mut announced = false;
             loop {
-                std::thread::sleep(Duration::from_secs(3600));
+                // Keep simulated time `speed` times ahead of the wall clock.
+                let due_s = start.elapsed().as_secs_f64() * speed;
+                while flight.time_s() < due_s {
+                    let out = flight.step(epoch_ms);
+                    if let Some(nmea) = out.nmea {
+                        let _ = gps_out.write_all(nmea.as_bytes());
+                    }
+                    let mut answer = crate::vehicle::ByteSink(out.mavlink);
+                    while let Ok(n) = std::io::Read::read(&mut ap_io, &mut buf) {
+                        if n == 0 {
+                            break;
+                        }
+                        flight.uplink(&buf[..n], &mut answer);
+                    }
+                    // A full PTY buffer (nobody reading) drops telemetry rather than stalling the flight.
+                    let _ = ap_io.write_all(&answer.0);
+                }
+                if !announced
+                    && flight.landed()
+                    && flight.phase() == homeward_firmware::phase::Phase::Landed
+                {
+                    announced = true;
+                    tracing::info!(sim_s = flight.time_s(), "demo flight landed");
+                }
+                std::thread::sleep(Duration::from_millis(20));
             }
         })?;
-    Ok(path)
+    Ok(links)
 }
 
 #[cfg(test)]
@@ -160,21 +155,14 @@ mod tests {
     use crate::decode::nmea::NmeaDecoder;
 
     #[test]
-    fn demo_flight_rises_drifts_downwind_and_lands() {
-        let f = flight();
-        let top = f.iter().map(|p| p.alt_m).fold(f64::MIN, f64::max);
-        assert!((top - (LAUNCH_ALT_M + CEILING_ABOVE_SITE_M)).abs() < 1.0);
-        let last = f.last().unwrap();
-        assert!(
-            last.lon_deg > LAUNCH_LON_DEG + 0.1,
-            "drifts east with a westerly wind"
-        );
-        assert!(last.alt_m < LAUNCH_ALT_M + DESCENT_RATE_MPS + 1.0);
-    }
-
-    #[test]
     fn demo_sentences_decode_back_to_the_generated_point() {
-        let p = flight()[200];
+        let p = DemoPoint {
+            lat_deg: 39.63,
+            lon_deg: -103.91,
+            alt_m: 2580.0,
+            course_deg: 81.0,
+            speed_mps: 12.5,
+        };
         let t = chrono::DateTime::from_timestamp(1_700_000_000, 0).unwrap();
         let mut d = NmeaDecoder::new();
         let mut fixes = Vec::new();

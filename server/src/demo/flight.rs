@@ -1,0 +1,275 @@
+//! The demo flight, software in the loop: the planner's physics (US76 atmosphere, a wind
+//! profile, drag-limited free fall, the kinematic parafoil identified from the thesis
+//! airframe) flies the firmware's own autopilot ([`VirtualVehicle`]). The vehicle sees only
+//! NMEA on its GPS input and drives only its servo and relays; the physics follows them —
+//! the cut-down relay releases the balloon, the deploy relay opens the canopy.
+
+use homeward_firmware::params::Param;
+use homeward_firmware::phase::Phase;
+use homeward_planner::atmosphere::density_clamped_kg_m3;
+use homeward_planner::sim::flight_model::FlightModel;
+use homeward_planner::sim::geo::LocalFrame;
+use homeward_planner::sim::kinematic::{Kinematic, KinematicParams};
+use homeward_planner::sim::sitl::ServoLinkage;
+use homeward_planner::sim::vec3::Vec3;
+use homeward_planner::sim::Airframe;
+use homeward_planner::wind::{Wind, WindField};
+
+use crate::vehicle::{ByteSink, VirtualVehicle};
+
+/// Launch site: Deer Trail, Colorado, where the EOSS flights start.
+pub const LAUNCH_LAT_DEG: f64 = 39.62;
+pub const LAUNCH_LON_DEG: f64 = -104.04;
+pub const LAUNCH_ALT_M: f64 = 1580.0;
+const ASCENT_RATE_MPS: f64 = 5.0;
+/// The demo is shorter than a real flight: cut down at 12 km, deploy at 4 km.
+const DEMO_CUT_ALT_M: f32 = 12_000.0;
+const DEMO_DEPLOY_ALT_M: f32 = 4_000.0;
+/// The balloon bursts here if the cut-down never fires.
+const BURST_ALT_M: f64 = 14_000.0;
+/// Sea-level terminal velocity of the thesis's payload (12 lb, Cd 0.8, 0.5 ft²): 160.57 ft/s.
+const FREE_FALL_SL_MPS: f64 = 160.57 * 0.3048;
+const RHO0: f64 = 1.225;
+/// Time on the pad before release, so the autopilot sets its home from the first fixes.
+const PAD_S: f64 = 30.0;
+const STEP_S: f64 = 0.1;
+/// The vehicle's main loop runs this often (the AVR loop spins much faster; 50 Hz is plenty).
+const TICK_MS: u32 = 20;
+
+/// Westerlies with a jet near 11 km, and a light southerly: drift east-north-east.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DemoWind;
+
+impl WindField for DemoWind {
+    fn wind_at(&self, _t_s: f64, _lat_deg: f64, _lon_deg: f64, alt_m: f64) -> Wind {
+        let jet = (-((alt_m - 11_000.0) / 4_000.0).powi(2)).exp();
+        Wind {
+            east_mps: 4.0 + 16.0 * jet,
+            north_mps: 1.5,
+        }
+    }
+}
+
+enum Physics {
+    Pad,
+    Ascent,
+    FreeFall,
+    Canopy(Box<Kinematic>),
+    Landed,
+}
+
+/// The true state of the flight, one step at a time.
+pub struct DemoFlight {
+    pub vehicle: VirtualVehicle,
+    frame: LocalFrame,
+    physics: Physics,
+    t_s: f64,
+    /// North, east (m from the launch site), altitude MSL (m).
+    pos: Vec3,
+    vel_ned: Vec3,
+    canopy: KinematicParams,
+    servo: ServoLinkage,
+    next_gps_s: f64,
+    next_tick_ms: u32,
+    servo_us: u16,
+}
+
+/// What one step produced for the outside world.
+#[derive(Default)]
+pub struct StepOutput {
+    /// NMEA the tracker (and the vehicle's GPS) emitted this step.
+    pub nmea: Option<String>,
+    /// MAVLink the vehicle sent.
+    pub mavlink: Vec<u8>,
+}
+
+impl DemoFlight {
+    pub fn new() -> anyhow::Result<Self> {
+        let canopy = KinematicParams::identify(&Airframe::thesis_parafoil())
+            .map_err(|e| anyhow::anyhow!("cannot trim the thesis parafoil: {e:?}"))?;
+        let mut vehicle = VirtualVehicle::default();
+        for (p, v) in [
+            (Param::CutAltM, DEMO_CUT_ALT_M),
+            (Param::DeployAltM, DEMO_DEPLOY_ALT_M),
+        ] {
+            vehicle
+                .set_param(p, v)
+                .map_err(|e| anyhow::anyhow!("demo parameter {p:?} = {v} refused: {e:?}"))?;
+        }
+        Ok(Self {
+            vehicle,
+            frame: LocalFrame::new(LAUNCH_LAT_DEG, LAUNCH_LON_DEG),
+            physics: Physics::Pad,
+            t_s: 0.0,
+            pos: Vec3::new(0.0, 0.0, LAUNCH_ALT_M),
+            vel_ned: Vec3::ZERO,
+            canopy,
+            servo: ServoLinkage::default(),
+            next_gps_s: 0.0,
+            next_tick_ms: 0,
+            servo_us: 1500,
+        })
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.t_s
+    }
+
+    pub fn landed(&self) -> bool {
+        matches!(self.physics, Physics::Landed)
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.vehicle.ap.phase()
+    }
+
+    pub fn position(&self) -> (f64, f64, f64) {
+        let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
+        (lat, lon, self.pos.z)
+    }
+
+    /// Bytes from the ground station to the vehicle.
+    pub fn uplink(&mut self, bytes: &[u8], out: &mut ByteSink) {
+        self.vehicle
+            .uplink_bytes(bytes, (self.t_s * 1000.0) as u32, out);
+    }
+
+    /// Advances the flight by one step; `epoch_ms` is the UTC time of t = 0.
+    pub fn step(&mut self, epoch_ms: i64) -> StepOutput {
+        let mut out = StepOutput::default();
+        self.advance_physics();
+        self.t_s += STEP_S;
+        let now_ms = (self.t_s * 1000.0) as u32;
+        if self.t_s >= self.next_gps_s {
+            self.next_gps_s += 1.0;
+            let nmea = self.nmea(epoch_ms + (self.t_s * 1000.0) as i64);
+            self.vehicle.gps_bytes(nmea.as_bytes(), now_ms);
+            out.nmea = Some(nmea);
+        }
+        let mut sink = ByteSink::default();
+        while self.next_tick_ms <= now_ms {
+            let o = self.vehicle.tick(self.next_tick_ms, &mut sink);
+            self.servo_us = o.servo_us;
+            self.follow_relays(o.cutdown_relay, o.deploy_relay);
+            self.next_tick_ms += TICK_MS;
+        }
+        out.mavlink = sink.0;
+        out
+    }
+
+    /// The physics obeys the relays: cut-down releases, deploy opens the canopy.
+    fn follow_relays(&mut self, cutdown: bool, deploy: bool) {
+        match self.physics {
+            Physics::Ascent if cutdown => self.physics = Physics::FreeFall,
+            Physics::FreeFall if deploy => {
+                let heading = self.vel_ned.y.atan2(self.vel_ned.x);
+                let mut k = Kinematic::new(self.canopy, self.frame, self.pos, heading);
+                k.t_s = self.t_s;
+                self.physics = Physics::Canopy(Box::new(k));
+            }
+            _ => {}
+        }
+    }
+
+    fn advance_physics(&mut self) {
+        let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
+        let w = DemoWind.wind_at(self.t_s, lat, lon, self.pos.z);
+        let vz = match &mut self.physics {
+            Physics::Pad => {
+                if self.t_s >= PAD_S {
+                    self.physics = Physics::Ascent;
+                }
+                self.vel_ned = Vec3::ZERO;
+                return;
+            }
+            Physics::Ascent => {
+                if self.pos.z >= BURST_ALT_M {
+                    self.physics = Physics::FreeFall;
+                }
+                ASCENT_RATE_MPS
+            }
+            Physics::FreeFall => {
+                -FREE_FALL_SL_MPS * (RHO0 / density_clamped_kg_m3(self.pos.z)).sqrt()
+            }
+            Physics::Canopy(k) => {
+                k.set_deflection(self.servo.deflection(self.servo_us));
+                let until = self.t_s + STEP_S;
+                while k.time_s() < until - 1e-9 {
+                    k.step(&DemoWind);
+                }
+                self.pos = k.position();
+                self.vel_ned = k.velocity_ned();
+                if self.pos.z <= LAUNCH_ALT_M {
+                    self.pos.z = LAUNCH_ALT_M;
+                    self.physics = Physics::Landed;
+                }
+                return;
+            }
+            Physics::Landed => {
+                self.vel_ned = Vec3::ZERO;
+                return;
+            }
+        };
+        self.vel_ned = Vec3::new(w.north_mps, w.east_mps, -vz);
+        self.pos = self.pos + Vec3::new(w.north_mps, w.east_mps, vz) * STEP_S;
+        if self.pos.z <= LAUNCH_ALT_M && vz < 0.0 {
+            self.pos.z = LAUNCH_ALT_M;
+            self.physics = Physics::Landed;
+        }
+    }
+
+    /// GGA + RMC of the true state.
+    fn nmea(&self, time_ms: i64) -> String {
+        let (lat_deg, lon_deg) = self.frame.to_geodetic(self.pos.x, self.pos.y);
+        let p = super::DemoPoint {
+            lat_deg,
+            lon_deg,
+            alt_m: self.pos.z,
+            course_deg: self
+                .vel_ned
+                .y
+                .atan2(self.vel_ned.x)
+                .to_degrees()
+                .rem_euclid(360.0),
+            speed_mps: self.vel_ned.x.hypot(self.vel_ned.y),
+        };
+        let time = chrono::DateTime::from_timestamp_millis(time_ms).unwrap_or_default();
+        super::sentences(&p, time).concat()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_firmware_flies_every_phase_of_the_demo_flight() {
+        let mut f = DemoFlight::new().unwrap();
+        let mut phases = vec![f.phase()];
+        let mut top_alt_m: f64 = 0.0;
+        while !(f.landed() && f.phase() == Phase::Landed) && f.time_s() < 4.0 * 3600.0 {
+            f.step(1_700_000_000_000);
+            top_alt_m = top_alt_m.max(f.position().2);
+            if phases.last() != Some(&f.phase()) {
+                phases.push(f.phase());
+            }
+        }
+        use Phase::*;
+        for p in [
+            Prelaunch, Ascent, Release, FreeFall, Deploy, Control, Landed,
+        ] {
+            assert!(phases.contains(&p), "{p:?} missing from {phases:?}");
+        }
+        println!(
+            "demo flight: phases {phases:?}, top {top_alt_m:.0} m, landed after {:.0} s at {:?}",
+            f.time_s(),
+            f.position()
+        );
+        // Released by the cut-down relay at its altitude, not by the balloon bursting.
+        assert!(
+            (top_alt_m - f64::from(DEMO_CUT_ALT_M)).abs() < 100.0,
+            "top {top_alt_m}"
+        );
+        assert!(f.landed());
+    }
+}
