@@ -777,7 +777,8 @@ pub fn app() -> Html {
                 data-lat={last.map(|f| format!("{:.6}", f.lat_deg)).unwrap_or_default()}
                 data-lon={last.map(|f| format!("{:.6}", f.lon_deg)).unwrap_or_default()}
                 data-units={ui.units.name()}
-                data-map-ready={ui.map_ready.to_string()}>
+                data-map-ready={ui.map_ready.to_string()}
+                data-tiles={ui.tiles.clone()}>
                 <div class="header">
                     <b>{"Homeward"}</b>
                     <span class={if ui.connected { "link ok" } else { "link down" }}>
