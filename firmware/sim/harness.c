@@ -45,7 +45,7 @@ static double now_us(void) { return avr->cycle * 1e6 / (double)avr->frequency; }
 /* ---- timed byte feeds (GPS on USART1, scripted link input on USART0) ---- */
 typedef struct {
     unsigned char *bytes; /* payload bytes in send order */
-    double *at_us;        /* earliest send time of each byte */
+    avr_cycle_count_t *at; /* earliest send time of each byte, in CPU cycles */
     size_t n, pos, cap;
     int xoff;
     avr_irq_t *in;
@@ -55,11 +55,11 @@ static void feed_push(feed_t *f, unsigned char b, double at_us) {
     if (f->n == f->cap) {
         f->cap = f->cap ? f->cap * 2 : 4096;
         f->bytes = realloc(f->bytes, f->cap);
-        f->at_us = realloc(f->at_us, f->cap * sizeof(double));
-        if (!f->bytes || !f->at_us) { fprintf(stderr, "harness: out of memory\n"); exit(2); }
+        f->at = realloc(f->at, f->cap * sizeof(avr_cycle_count_t));
+        if (!f->bytes || !f->at) { fprintf(stderr, "harness: out of memory\n"); exit(2); }
     }
     f->bytes[f->n] = b;
-    f->at_us[f->n] = at_us;
+    f->at[f->n] = (avr_cycle_count_t)(at_us * 16.0); /* 16 MHz: 16 cycles per microsecond */
     f->n++;
 }
 
@@ -99,7 +99,7 @@ static void feed_load(feed_t *f, const char *path, int hex) {
 }
 
 static void feed_step(feed_t *f) {
-    if (f->pos < f->n && !f->xoff && now_us() >= f->at_us[f->pos]) avr_raise_irq(f->in, f->bytes[f->pos++]);
+    if (f->pos < f->n && !f->xoff && avr->cycle >= f->at[f->pos]) avr_raise_irq(f->in, f->bytes[f->pos++]);
 }
 
 static void xon_cb(avr_irq_t *irq, uint32_t v, void *p) { ((feed_t *)p)->xoff = 0; }
@@ -150,6 +150,10 @@ static void marker_cb(avr_irq_t *irq, uint32_t value, void *param) {
 static void relay_cb(avr_irq_t *irq, uint32_t value, void *param) {
     printf("pin %s %.1f %u\n", (const char *)param, now_us(), value ? 1 : 0);
 }
+
+/* simavr's default sleep callback usleeps for the simulated idle time (real-time pacing);
+ * the harness runs as fast as it can and paces itself only in --link-tcp mode. */
+static void no_sleep(avr_t *a, avr_cycle_count_t how_long) { (void)a; (void)how_long; }
 
 static void patch_wgm14(void) {
     /* simavr 1.6 maps WGM mode 14 (fast PWM, TOP = ICR1) of the atmega1280 to phase-correct PWM
@@ -232,6 +236,7 @@ int main(int argc, char **argv) {
     avr = avr_make_mcu_by_name(fw.mmcu);
     if (!avr) { fprintf(stderr, "harness: unknown mcu %s\n", mcu); return 2; }
     avr_init(avr);
+    avr->sleep = no_sleep;
     avr_load_firmware(avr, &fw);
     patch_wgm14();
     if (ee_in) eeprom_io(ee_in, 1);
@@ -258,10 +263,11 @@ int main(int argc, char **argv) {
     if (port) tcp_fd = tcp_accept(port);
 
     double wall0 = wall_us();
-    long iter = 0;
+    avr_cycle_count_t next_poll = 0;
     uint16_t min_sp = avr->ramend, min_sp_run = avr->ramend;
     int state = cpu_Running;
-    while (state != cpu_Done && state != cpu_Crashed && now_us() < max_us) {
+    avr_cycle_count_t max_cycles = (avr_cycle_count_t)(max_us * 16.0);
+    while (state != cpu_Done && state != cpu_Crashed && avr->cycle < max_cycles) {
         feed_step(&gps_feed);
         feed_step(&link_feed);
         state = avr_run(avr);
@@ -270,7 +276,8 @@ int main(int argc, char **argv) {
             if (sp < min_sp) min_sp = sp;
             if (sp < min_sp_run && avr->cycle > avr->frequency / 10) min_sp_run = sp;
         }
-        if (tcp_fd >= 0 && (++iter & 0x3FF) == 0) {
+        if (tcp_fd >= 0 && avr->cycle >= next_poll) { /* every 0.5 ms of simulated time */
+            next_poll = avr->cycle + 8000;
             unsigned char buf[256];
             ssize_t r = recv(tcp_fd, buf, sizeof buf, 0);
             if (r == 0) break; /* the ground station hung up: end of the test */

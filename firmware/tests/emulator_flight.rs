@@ -333,3 +333,69 @@ fn a_frozen_altitude_and_corrupted_sentences_are_counted_and_never_flown_on() {
         );
     }
 }
+
+#[test]
+fn a_burst_fires_the_cut_down_and_the_parafoil_deploys_at_the_deployment_altitude() {
+    // The cut-down altitude is never reached: the balloon bursts at 1200 m and the payload
+    // falls at 50 m/s. Sustained sink for BURST_S = 2 s → RELEASE (relay), then DEPLOY at 500 m.
+    let mut params = quick_flight_params();
+    params
+        .set(homeward_firmware::params::Param::CutAltM, 30_000.0)
+        .expect("in range");
+    let image = eeprom_image(&params, None, &[]);
+    let track = Track::start(LAT0, LON0, 100.0)
+        .fly(2, 0.0, 0.0, 0.0)
+        .until_alt(1200.0, 100.0, 0.0, 5.0)
+        .until_alt(450.0, -50.0, 0.0, 5.0);
+    let t_peak = track
+        .samples
+        .iter()
+        .max_by(|a, b| a.alt_m.total_cmp(&b.alt_m))
+        .expect("peak")
+        .t_s;
+    let t_deploy = track
+        .samples
+        .iter()
+        .find(|s| s.t_s > t_peak && s.alt_m <= 500.0)
+        .expect("deploys")
+        .t_s;
+
+    for chip in CHIPS {
+        let run = fly(chip, "burst", &track, Some(&image.0), track.now().t_s + 0.5);
+        let texts: Vec<String> = status_texts(&run.msgs)
+            .into_iter()
+            .map(|(_, t)| t)
+            .collect();
+        let release = texts
+            .iter()
+            .position(|t| t == "PHASE RELEASE: burst: sustained descent");
+        let deploy = texts
+            .iter()
+            .position(|t| t == "PHASE DEPLOY: deployment altitude");
+        assert!(
+            matches!((release, deploy), (Some(r), Some(d)) if r < d),
+            "{chip}: {texts:?}"
+        );
+        let cut = pin_edges(&run.stdout, "cutdown");
+        let t_cut = cut
+            .iter()
+            .find(|e| e.1 == 1)
+            .map(|e| e.0)
+            .expect("cut-down relay fired");
+        // The first sinking fix comes 1 s after the peak; 2 s later the sink has been sustained.
+        assert!(
+            (t_peak + 3.0..t_peak + 4.0).contains(&t_cut),
+            "{chip}: cut-down at {t_cut:.2} s, peak at {t_peak} s"
+        );
+        let dep = pin_edges(&run.stdout, "deploy");
+        let t_dep = dep
+            .iter()
+            .find(|e| e.1 == 1)
+            .map(|e| e.0)
+            .expect("deploy relay fired");
+        assert!(
+            (t_deploy..t_deploy + 1.0).contains(&t_dep),
+            "{chip}: deploy at {t_dep:.2} s, fix at {t_deploy} s"
+        );
+    }
+}

@@ -65,6 +65,11 @@ pub extern "C" fn main() -> ! {
         hal::pins::set_cutdown(out.cutdown_relay);
         hal::pins::set_deploy(out.deploy_relay);
         link.tick(now, ap, &mut tx);
+        // Idle until the next byte or the 1 ms clock tick: saves power, and lets the
+        // emulator skip the idle cycles.
+        hal::interrupt::idle_unless(|| {
+            hal::uart::USART0.has_input() || hal::uart::USART1.has_input()
+        });
     }
 }
 

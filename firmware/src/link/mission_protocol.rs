@@ -310,11 +310,8 @@ impl MissionProtocol {
             y: wp.pos.lon_deg_e7,
             z: wp.alt_m,
             seq,
-            command: if seq as usize + 1 == items.len() {
-                MAV_CMD_NAV_LAND
-            } else {
-                MAV_CMD_NAV_WAYPOINT
-            },
+            // Commands are not stored (every item is a waypoint to guidance).
+            command: MAV_CMD_NAV_WAYPOINT,
             target_system: peer.sysid,
             target_component: peer.compid,
             frame: MAV_FRAME_GLOBAL_INT,

@@ -17,6 +17,9 @@ use crate::storage::Eeprom;
 
 pub use mission_protocol::{ITEM_TIMEOUT_MS, MAX_RETRIES};
 
+/// Spacing of the PARAM_VALUE frames of a PARAM_REQUEST_LIST answer.
+pub const PARAM_STREAM_INTERVAL_MS: u32 = 10;
+
 /// Where encoded frames go (the USART0 TX ring on the AVR, a Vec in tests).
 pub trait Sink {
     fn send(&mut self, frame: &[u8]);
@@ -41,8 +44,9 @@ pub struct Link {
     parser: FrameParser,
     pub counters: LinkCounters,
     next_telemetry_ms: u32,
-    /// Next index of a PARAM_REQUEST_LIST stream.
+    /// Next index of a PARAM_REQUEST_LIST stream, and when the last one went out.
     param_cursor: Option<u8>,
+    param_sent_ms: u32,
     mission: mission_protocol::MissionProtocol,
 }
 
@@ -63,6 +67,7 @@ impl Link {
             },
             next_telemetry_ms: 0,
             param_cursor: None,
+            param_sent_ms: 0,
             mission: mission_protocol::MissionProtocol::new(),
         }
     }
@@ -109,6 +114,7 @@ impl Link {
         if let Some(m) = f.decode::<ParamRequestList>() {
             if Self::for_us(m.target_system) {
                 self.param_cursor = Some(0);
+                self.param_sent_ms = now_ms.wrapping_sub(PARAM_STREAM_INTERVAL_MS);
             }
         } else if let Some(m) = f.decode::<ParamRequestRead>() {
             if Self::for_us(m.target_system) {
@@ -219,13 +225,17 @@ impl Link {
             self.report(ev, out);
         }
         if let Some(i) = self.param_cursor {
-            // One per pass keeps the TX ring from filling while a list streams.
-            match Param::from_index(i as usize) {
-                Some(p) => {
-                    self.send_param(p, ap, out);
-                    self.param_cursor = Some(i + 1);
+            // Paced so the TX ring never fills and blocks the main loop while a list streams
+            // (a PARAM_VALUE frame takes 6.4 ms at 57600 baud).
+            if now_ms.wrapping_sub(self.param_sent_ms) >= PARAM_STREAM_INTERVAL_MS {
+                self.param_sent_ms = now_ms;
+                match Param::from_index(i as usize) {
+                    Some(p) => {
+                        self.send_param(p, ap, out);
+                        self.param_cursor = Some(i + 1);
+                    }
+                    None => self.param_cursor = None,
                 }
-                None => self.param_cursor = None,
             }
         }
         self.mission.tick(now_ms, &mut self.writer, out);

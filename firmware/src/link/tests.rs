@@ -162,8 +162,11 @@ fn param_list_streams_every_parameter_with_its_index() {
         0,
     );
     let mut got = Vec::new();
-    for t in 0..(COUNT as u32 + 2) {
-        got.extend(of::<ParamValue>(&b.tick(t)));
+    for t in 0..(COUNT as u32 + 2) * PARAM_STREAM_INTERVAL_MS {
+        let fs = b.tick(t);
+        let values = of::<ParamValue>(&fs);
+        assert!(values.len() <= 1, "one PARAM_VALUE per interval");
+        got.extend(values);
     }
     assert_eq!(got.len(), COUNT);
     for (i, v) in got.iter().enumerate() {

@@ -10,6 +10,26 @@ pub fn enable() {
     unsafe { asm!("sei") }
 }
 
+const SMCR: usize = 0x53;
+const SMCR_IDLE_ENABLE: u8 = 0x01; // SE, sleep mode 000 = idle (timers and USARTs keep running)
+
+/// Sleeps until the next interrupt unless `has_work` says there is something to do. The check
+/// runs with interrupts off and `sei` takes effect only after the following instruction, so
+/// an interrupt arriving after the check still wakes the `sleep` (no lost wake-up).
+pub fn idle_unless(has_work: impl FnOnce() -> bool) {
+    // SAFETY: interrupts are re-enabled on both paths.
+    unsafe {
+        asm!("cli");
+        if has_work() {
+            asm!("sei");
+        } else {
+            super::wr(SMCR, SMCR_IDLE_ENABLE);
+            asm!("sei", "sleep");
+            super::wr(SMCR, 0);
+        }
+    }
+}
+
 /// Runs `f` with interrupts off, restoring the previous state (so it nests).
 #[inline(always)]
 pub fn free<R>(f: impl FnOnce() -> R) -> R {

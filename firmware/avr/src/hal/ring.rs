@@ -25,7 +25,7 @@ impl<const N: usize> Ring<N> {
         }
     }
 
-    /// Producer side: false (and counted) when full.
+    /// Producer side: false when full (the byte is not stored).
     pub fn push(&self, b: u8) -> bool {
         // SAFETY: see the Sync impl.
         unsafe {
@@ -41,12 +41,11 @@ impl<const N: usize> Ring<N> {
         }
     }
 
-    /// True when a push would fail.
-    pub fn is_full(&self) -> bool {
+    /// True when there is nothing to pop.
+    pub fn is_empty(&self) -> bool {
         // SAFETY: see the Sync impl.
         unsafe {
-            let head = core::ptr::read_volatile(self.head.get());
-            head.wrapping_add(1) & Self::MASK == core::ptr::read_volatile(self.tail.get())
+            core::ptr::read_volatile(self.tail.get()) == core::ptr::read_volatile(self.head.get())
         }
     }
 

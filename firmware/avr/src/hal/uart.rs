@@ -51,10 +51,15 @@ impl<const RX: usize, const TX: usize> Usart<RX, TX> {
         self.rx.pop()
     }
 
+    /// True when received bytes wait in the ring.
+    pub fn has_input(&self) -> bool {
+        !self.rx.is_empty()
+    }
+
     /// Queues bytes, waiting while the TX ring is full (the UDRE ISR drains it).
     pub fn write(&self, bytes: &[u8]) {
         for &b in bytes {
-            while !self.tx.push_no_count(b) {}
+            while !self.tx.push(b) {}
             wr(self.base + 1, rd(self.base + 1) | UDRIE);
         }
     }
@@ -71,16 +76,6 @@ impl<const RX: usize, const TX: usize> Usart<RX, TX> {
             Some(b) => wr(self.base + 6, b),
             None => wr(self.base + 1, rd(self.base + 1) & !UDRIE),
         }
-    }
-}
-
-impl<const N: usize> Ring<N> {
-    /// Producer push for TX, where "full" means wait, not loss.
-    fn push_no_count(&self, b: u8) -> bool {
-        if self.is_full() {
-            return false;
-        }
-        self.push(b)
     }
 }
 
