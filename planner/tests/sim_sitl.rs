@@ -129,6 +129,8 @@ fn kinematic_parameters_identified_from_the_6dof_match_its_trim() {
     let trim = homeward_planner::sim::glide_trim(&af, 0.0).unwrap();
     assert!((kin.airspeed_sl_mps - trim.airspeed_mps).abs() < 1e-12);
     assert!(kin.turn_rate_per_da_sl > 0.0 && kin.turn_time_s > 0.0 && kin.turn_time_s < 10.0);
+    // Banking costs height: at least the load factor's √n (k ≥ ¼ for small banks).
+    assert!(kin.sink_per_tan2_bank > 0.25, "{kin:?}");
 }
 
 #[test]
@@ -252,4 +254,20 @@ fn servo_pulse_maps_onto_deflection_about_trim() {
         l.da_at_full_throw,
         "clamped past full travel"
     );
+}
+
+#[test]
+fn kinematic_and_6dof_models_take_the_same_time_to_come_down() {
+    let kin = fly_setup(Setup::default());
+    let six = fly_setup(Setup {
+        six_dof: true,
+        ..Setup::default()
+    });
+    let (tk, ts) = (kin.touchdown.time_s, six.touchdown.time_s);
+    println!(
+        "kinematic {tk:.0} s, 6-DOF {ts:.0} s; misses {:.0} / {:.0} m",
+        miss(&kin),
+        miss(&six)
+    );
+    assert!((tk / ts - 1.0).abs() < 0.05);
 }

@@ -1,6 +1,6 @@
 //! Fast point-mass parafoil for ensembles: airspeed and glide angle from the trim,
-//! density-scaled with altitude, and a first-order turn-rate response to the
-//! deflection; wind adds to the ground velocity. Its parameters are identified from
+//! density-scaled with altitude and raised by the load factor of a banked turn, and a
+//! first-order turn-rate response to the deflection; wind adds to the ground velocity. Its parameters are identified from
 //! the 6-DOF model, so the two agree in the linear turn range.
 
 use super::aero::Controls;
@@ -10,7 +10,7 @@ use super::geo::LocalFrame;
 use super::six_dof::{SixDof, SixDofOptions};
 use super::trim::{glide_trim, TrimError};
 use super::vec3::Vec3;
-use crate::atmosphere::density_clamped_kg_m3;
+use crate::atmosphere::{density_clamped_kg_m3, G0_MPS2};
 use crate::wind::WindField;
 
 /// Sea-level density of the US76 atmosphere, kg/m³.
@@ -18,6 +18,9 @@ const RHO0: f64 = 1.225;
 
 /// Deflection used to identify the turn response: small enough to stay linear.
 const IDENT_DA: f64 = 0.1;
+/// Deflection used to identify the banked-turn sink: the default servo linkage's full
+/// travel ([`super::sitl::ServoLinkage`]).
+pub const IDENT_BANKED_DA: f64 = 0.15;
 const IDENT_ALT_M: f64 = 1000.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,55 +33,93 @@ pub struct KinematicParams {
     pub turn_rate_per_da_sl: f64,
     /// Time constant of the turn-rate response, s.
     pub turn_time_s: f64,
+    /// Sink rate grows as 1 + k·tan²(bank) in a steady turn (the 6-DOF canopy's α drops
+    /// as it banks, so this is far more than the load factor alone).
+    pub sink_per_tan2_bank: f64,
+    /// Horizontal airspeed grows as 1 + k·tan²(bank).
+    pub speed_per_tan2_bank: f64,
     pub step_s: f64,
 }
 
 impl KinematicParams {
-    /// Identify from an airframe: trim by eq. 2.8/2.9, turn rate and its time constant
-    /// from a small deflection step flown by the 6-DOF model at 1000 m.
+    /// Identify from an airframe: trim by eq. 2.8/2.9; turn rate and its time constant
+    /// from a small deflection step flown by the 6-DOF model at 1000 m; how much faster
+    /// it sinks and flies when banked from a steady turn at [`IDENT_BANKED_DA`].
     pub fn identify(airframe: &Airframe) -> Result<KinematicParams, TrimError> {
         let trim_sl = glide_trim(airframe, 0.0)?;
         let trim = glide_trim(airframe, IDENT_ALT_M)?;
-        let mut sim = SixDof::new(
-            airframe.clone(),
-            SixDofOptions::default(),
-            LocalFrame::default(),
-            trim.state(IDENT_ALT_M, 0.0),
-        );
-        sim.set_controls(Controls {
-            da: IDENT_DA,
-            ..Controls::default()
-        });
-        let calm = crate::wind::ConstantWind(Default::default());
-        let dt = sim.options.step_s;
-        let track = |s: &SixDof| {
-            let v = s.velocity_ned();
-            v.y.atan2(v.x)
-        };
-        let mut rates = Vec::new();
-        let mut last = track(&sim);
-        while sim.t_s < 40.0 {
-            FlightModel::step(&mut sim, &calm);
-            let now = track(&sim);
-            let d = (now - last + 3.0 * std::f64::consts::PI) % std::f64::consts::TAU
-                - std::f64::consts::PI;
-            rates.push((sim.t_s, d / dt));
-            last = now;
-        }
-        let tail: Vec<f64> = rates.iter().filter(|r| r.0 > 30.0).map(|r| r.1).collect();
-        let steady = tail.iter().sum::<f64>() / tail.len() as f64;
-        let rise = rates
+        let small = steady_turn(airframe, IDENT_DA)?;
+        let banked = steady_turn(airframe, IDENT_BANKED_DA)?;
+        let rise = small
+            .rates
             .iter()
-            .find(|r| r.1 >= (1.0 - (-1.0f64).exp()) * steady)
+            .find(|r| r.1 >= (1.0 - (-1.0f64).exp()) * small.turn_rate_rps)
             .map_or(1.0, |r| r.0);
+        let tan2 = (trim.airspeed_mps * banked.turn_rate_rps / G0_MPS2).powi(2);
         Ok(KinematicParams {
             airspeed_sl_mps: trim_sl.airspeed_mps,
             glide_angle_rad: trim.gamma_rad,
-            turn_rate_per_da_sl: steady / IDENT_DA * trim_sl.airspeed_mps / trim.airspeed_mps,
+            turn_rate_per_da_sl: small.turn_rate_rps / IDENT_DA * trim_sl.airspeed_mps
+                / trim.airspeed_mps,
             turn_time_s: rise,
+            sink_per_tan2_bank: (banked.sink_mps / trim.sink_mps() - 1.0) / tan2,
+            speed_per_tan2_bank: (banked.horizontal_mps / trim.horizontal_speed_mps() - 1.0) / tan2,
             step_s: 0.25,
         })
     }
+}
+
+/// A 6-DOF steady turn in calm air at [`IDENT_ALT_M`]: the turn-rate history, and the
+/// turn rate, sink and horizontal speed averaged over its last 10 s.
+struct SteadyTurn {
+    rates: Vec<(f64, f64)>,
+    turn_rate_rps: f64,
+    sink_mps: f64,
+    horizontal_mps: f64,
+}
+
+fn steady_turn(airframe: &Airframe, da: f64) -> Result<SteadyTurn, TrimError> {
+    let trim = glide_trim(airframe, IDENT_ALT_M)?;
+    let mut sim = SixDof::new(
+        airframe.clone(),
+        SixDofOptions::default(),
+        LocalFrame::default(),
+        trim.state(IDENT_ALT_M, 0.0),
+    );
+    sim.set_controls(Controls {
+        da,
+        ..Controls::default()
+    });
+    let calm = crate::wind::ConstantWind(Default::default());
+    let dt = sim.options.step_s;
+    let track = |s: &SixDof| {
+        let v = s.velocity_ned();
+        v.y.atan2(v.x)
+    };
+    let mut rates = Vec::new();
+    let (mut sink, mut horiz, mut n) = (0.0, 0.0, 0.0);
+    let mut last = track(&sim);
+    while sim.t_s < 40.0 {
+        FlightModel::step(&mut sim, &calm);
+        let now = track(&sim);
+        let d = (now - last + 3.0 * std::f64::consts::PI) % std::f64::consts::TAU
+            - std::f64::consts::PI;
+        rates.push((sim.t_s, d / dt));
+        last = now;
+        if sim.t_s > 30.0 {
+            let v = sim.velocity_ned();
+            sink += v.z;
+            horiz += (v.x * v.x + v.y * v.y).sqrt();
+            n += 1.0;
+        }
+    }
+    let tail: Vec<f64> = rates.iter().filter(|r| r.0 > 30.0).map(|r| r.1).collect();
+    Ok(SteadyTurn {
+        turn_rate_rps: tail.iter().sum::<f64>() / tail.len() as f64,
+        rates,
+        sink_mps: sink / n,
+        horizontal_mps: horiz / n,
+    })
 }
 
 /// The kinematic vehicle's state.
@@ -178,18 +219,28 @@ impl FlightModel for Kinematic {
     }
 
     fn step<W: WindField + ?Sized>(&mut self, wind: &W) {
-        let v = self.airspeed_mps();
+        // Banked, the canopy sinks and flies faster (identified from the 6-DOF);
+        // tan φ = V·ω/g for a coordinated turn.
+        let v_level = self.airspeed_mps();
+        let tan_bank = v_level * self.turn_rate_rps / G0_MPS2;
+        let t2 = tan_bank * tan_bank;
         let p = &self.params;
         let dt = p.step_s;
         let (sg, cg) = self.glide_sin_cos;
         let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
         let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
         let (sh, ch) = self.heading_rad.sin_cos();
-        self.vel = Vec3::new(v * cg * ch + w.north_mps, v * cg * sh + w.east_mps, v * sg);
+        let horizontal = v_level * cg * (1.0 + p.speed_per_tan2_bank * t2);
+        let sink = v_level * sg * (1.0 + p.sink_per_tan2_bank * t2);
+        self.vel = Vec3::new(
+            horizontal * ch + w.north_mps,
+            horizontal * sh + w.east_mps,
+            sink,
+        );
         self.pos = self.pos + Vec3::new(self.vel.x, self.vel.y, -self.vel.z) * dt;
         // First-order turn response, discretised exactly over the step.
         // Eq. 2.11: the steady turn rate grows with the true airspeed.
-        let target = p.turn_rate_per_da_sl * self.da * v / p.airspeed_sl_mps;
+        let target = p.turn_rate_per_da_sl * self.da * v_level / p.airspeed_sl_mps;
         self.turn_rate_rps += (target - self.turn_rate_rps) * self.turn_gain;
         self.heading_rad += self.turn_rate_rps * dt;
         self.t_s += dt;
