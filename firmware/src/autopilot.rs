@@ -398,6 +398,34 @@ mod tests {
 
     extern crate std;
 
+    const TARGET: (f64, f64) = (36.2, -97.1);
+
+    /// An autopilot with home at TARGET, flown through the public path (cut down, fall,
+    /// deploy, settle) into CONTROL 11 km south of the target; the last fix was at t = 13 s,
+    /// flying `course_deg`.
+    fn in_control(e: &mut RamEeprom, course_deg: f32) -> Autopilot {
+        let mut ap = Autopilot::boot(e);
+        let target = GeoPoint::from_deg(TARGET.0, TARGET.1);
+        ap.set_home(
+            Waypoint {
+                pos: target,
+                alt_m: 300.0,
+            },
+            e,
+        );
+        let far = GeoPoint::from_deg(TARGET.0 - 0.1, TARGET.1);
+        assert!(ap.command_cutdown(0));
+        for k in 0..7 {
+            ap.step_fix(&fix(k, far, 20000.0 - 50.0 * k as f32, -50.0, 0.0));
+        }
+        assert!(ap.command_deploy(7000));
+        for k in 8..14 {
+            ap.step_fix(&fix(k, far, 10000.0 - 5.0 * k as f32, -5.0, course_deg));
+        }
+        assert_eq!(ap.phase(), Phase::Control);
+        ap
+    }
+
     #[test]
     fn with_no_mission_the_route_is_the_launch_site() {
         let mut e = RamEeprom::default();
@@ -491,29 +519,10 @@ mod tests {
     #[test]
     fn a_stale_fix_in_control_holds_the_gentle_safe_turn() {
         let mut e = RamEeprom::default();
-        let mut ap = Autopilot::boot(&mut e);
-        ap.phases = PhaseMachine::new();
-        ap.set_home(
-            Waypoint {
-                pos: GeoPoint::from_deg(36.2, -97.1),
-                alt_m: 300.0,
-            },
-            &mut e,
-        );
-        // Force CONTROL through the public path: cut down, deploy, settle.
-        let pos = GeoPoint::from_deg(36.1, -97.1);
-        assert!(ap.command_cutdown(0));
-        for k in 0..7 {
-            ap.step_fix(&fix(k, pos, 20000.0 - 50.0 * k as f32, -50.0, 0.0));
-        }
-        assert!(ap.command_deploy(7000));
-        for k in 8..15 {
-            ap.step_fix(&fix(k, pos, 10000.0 - 5.0 * k as f32, -5.0, 90.0));
-        }
-        assert_eq!(ap.phase(), Phase::Control);
-        let out = ap.tick(14_500, &mut e);
+        let mut ap = in_control(&mut e, 90.0);
+        let out = ap.tick(13_500, &mut e);
         assert_ne!(out.servo_us, 1600);
-        let out = ap.tick(18_001, &mut e);
+        let out = ap.tick(17_001, &mut e);
         assert!(!ap.gps_ok());
         assert_eq!(out.servo_us, 1600, "SAFE_STEER 5° of 25° → 1500 + 100 µs");
     }
@@ -521,33 +530,32 @@ mod tests {
     #[test]
     fn the_spiral_starts_on_the_fix_that_enters_the_capture_circle() {
         let mut e = RamEeprom::default();
-        let mut ap = Autopilot::boot(&mut e);
-        let target = GeoPoint::from_deg(36.2, -97.1);
-        ap.set_home(
-            Waypoint {
-                pos: target,
-                alt_m: 300.0,
-            },
-            &mut e,
-        );
-        ap.phases = PhaseMachine::new();
-        assert!(ap.command_cutdown(0));
-        let far = GeoPoint::from_deg(36.1, -97.1);
-        for k in 0..7 {
-            ap.step_fix(&fix(k, far, 20000.0 - 50.0 * k as f32, -50.0, 0.0));
-        }
-        assert!(ap.command_deploy(7000));
-        for k in 8..14 {
-            ap.step_fix(&fix(k, far, 10000.0 - 5.0 * k as f32, -5.0, 0.0));
-        }
-        // The fix that ends DEPLOY already steers: flying north straight at the target → trim.
-        assert_eq!(ap.phase(), Phase::Control);
-        assert_eq!(ap.outputs(14_000).servo_us, 1500);
+        let mut ap = in_control(&mut e, 0.0);
+        // The fix that ended DEPLOY already steered: flying north straight at the target → trim.
+        assert_eq!(ap.outputs(13_500).servo_us, 1500);
         // Flying west 10 m south of the target: inside 15.24 m → SPIRAL, full right at once.
-        let near = GeoPoint::from_deg(36.2 - 10.0 / 111_195.0, -97.1);
+        let near = GeoPoint::from_deg(TARGET.0 - 10.0 / 111_195.0, TARGET.1);
         ap.step_fix(&fix(14, near, 9900.0, -5.0, 270.0));
         assert_eq!(ap.phase(), Phase::Spiral);
         assert_eq!(ap.outputs(14_500).servo_us, 2000);
+    }
+
+    #[test]
+    fn a_refused_fix_in_control_turns_gently_and_changes_nothing_else() {
+        let mut e = RamEeprom::default();
+        let mut ap = in_control(&mut e, 90.0);
+        while ap.events.pop().is_some() {}
+        ap.on_gps_event(GpsEvent::Rejected(FixFault::FrozenAltitude));
+        assert_eq!(ap.phase(), Phase::Control);
+        assert!(!ap.gps_ok());
+        assert_eq!(ap.outputs(14_500).servo_us, 1600);
+        assert_eq!(
+            ap.events.pop(),
+            Some(Event::GpsFault(FixFault::FrozenAltitude))
+        );
+        // The same fault again is not reported twice.
+        ap.on_gps_event(GpsEvent::Rejected(FixFault::FrozenAltitude));
+        assert_eq!(ap.events.pop(), None);
     }
 
     #[test]
