@@ -1,0 +1,219 @@
+//! `cargo bench -p homeward-server --bench homeward_bench`: the ground station's two speed
+//! targets, printed as figures (median of several trials).
+//!
+//! 1. NMEA sentences persisted per second through the real ingest path (tracker codec →
+//!    `Store::ingest`, one transaction per read, as the link runner does → live publish), at
+//!    several sentences per read. Target ≥ 20,000/s.
+//! 2. Live fan-out: the real `homeward` process reading a pseudo-terminal tracker, 100
+//!    WebSocket consoles on loopback; latency from writing an epoch into the PTY to each
+//!    console receiving its fix (so it includes decode and the SQLite commit). Target p99 ≤ 50 ms.
+//!
+//! Bounded loops on loopback only; it stops by itself in well under a minute.
+
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use futures_util::StreamExt;
+use homeward_server::decode::nmea::with_checksum;
+use homeward_server::links::codec::Codec;
+use homeward_server::links::runner::publish;
+use homeward_server::links::tracker::{NmeaCodec, LINK};
+use homeward_server::live::Hub;
+use homeward_server::store::{NewFlight, Store};
+use homeward_wire::LiveMessage;
+
+const TRIALS: usize = 5;
+const INGEST_EPOCHS: usize = 10_000;
+const CONSOLES: usize = 100;
+const FANOUT_EPOCHS: usize = 200;
+const FANOUT_PERIOD: Duration = Duration::from_millis(20);
+
+/// GGA + RMC of epoch `i` (one second apart from 2024-06-01 00:00:00), drifting east.
+fn epoch(i: usize) -> String {
+    let (h, m, s) = (i / 3600 % 24, i / 60 % 60, i % 60);
+    let lon_min = 2.0 + (i % 5000) as f64 * 1e-3;
+    with_checksum(&format!(
+        "$GPGGA,{h:02}{m:02}{s:02},3936.4723,N,104{lon_min:06.3},W,1,12,1.0,{:.1},M,0.0,M,,",
+        1600.0 + (i % 30000) as f64
+    )) + &with_checksum(&format!(
+        "$GPRMC,{h:02}{m:02}{s:02},A,3936.4723,N,104{lon_min:06.3},W,10.0,90.0,010624,,,A"
+    ))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Sentences per second for one trial, `per_read` sentences arriving per device read.
+async fn ingest_trial(per_read: usize) -> f64 {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let store = Store::open(dir.path()).await.expect("store");
+    let flight = store
+        .create_flight(
+            &NewFlight {
+                name: "bench".into(),
+                launch_lat_deg: None,
+                launch_lon_deg: None,
+            },
+            0,
+        )
+        .await
+        .expect("flight");
+    let hub = Hub::new();
+    let _console = hub.subscribe();
+    let log: Vec<u8> = (0..INGEST_EPOCHS)
+        .flat_map(|i| epoch(i).into_bytes())
+        .collect();
+    // Cut at line ends so that each read holds `per_read` whole sentences.
+    let lines: Vec<&[u8]> = log.split_inclusive(|&b| b == b'\n').collect();
+    let mut codec = NmeaCodec::new();
+    let start = Instant::now();
+    for (n, chunk) in lines.chunks(per_read).enumerate() {
+        let mut batch = Vec::new();
+        for line in chunk {
+            codec.feed(line, n as i64, &mut batch);
+        }
+        let stored = store.ingest(flight, LINK, batch).await.expect("ingest");
+        publish(&hub, flight, LINK, stored);
+    }
+    let rate = lines.len() as f64 / start.elapsed().as_secs_f64();
+    let stored = store.raw_count(flight, LINK).await.expect("count");
+    assert_eq!(stored as usize, lines.len(), "every sentence stored");
+    rate
+}
+
+struct Server {
+    child: std::process::Child,
+    base: String,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn start_server(data_dir: &std::path::Path, tracker: &str) -> Server {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_homeward"))
+        .args(["--bind", "127.0.0.1:0", "--tracker", tracker, "--data-dir"])
+        .arg(data_dir)
+        .env("RUST_LOG", "error")
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start homeward");
+    let mut lines = BufReader::new(child.stdout.take().expect("stdout")).lines();
+    let base = loop {
+        let line = lines.next().expect("homeward exited").expect("stdout");
+        if let Some(url) = line.strip_prefix("homeward: console at ") {
+            break url.trim_end_matches('/').replacen("http://", "ws://", 1);
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    Server { child, base }
+}
+
+/// Per-fix latencies (ms) seen by every console in one trial.
+async fn fanout_trial() -> Vec<f64> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let pty = homeward_server::demo::open_pty().expect("pty");
+    let mut writer = std::fs::File::from(pty.master.try_clone().expect("dup"));
+    let server = start_server(dir.path(), &format!("{}:9600", pty.slave_path.display()));
+    let mut consoles = Vec::new();
+    for _ in 0..CONSOLES {
+        let (ws, _) = tokio_tungstenite::connect_async(format!("{}/api/live", server.base))
+            .await
+            .expect("websocket");
+        consoles.push(ws);
+    }
+    // Written-at instants by epoch, filled as the epochs go out.
+    let sent: Arc<std::sync::Mutex<Vec<Option<Instant>>>> =
+        Arc::new(std::sync::Mutex::new(vec![None; FANOUT_EPOCHS]));
+    let first_ms = 1_717_200_000_000_i64; // 2024-06-01 00:00:00 UTC
+    let mut readers = Vec::new();
+    for mut ws in consoles {
+        let sent = sent.clone();
+        readers.push(tokio::spawn(async move {
+            let mut latencies = Vec::with_capacity(FANOUT_EPOCHS);
+            while latencies.len() < FANOUT_EPOCHS {
+                let Ok(Some(Ok(msg))) =
+                    tokio::time::timeout(Duration::from_secs(5), ws.next()).await
+                else {
+                    break;
+                };
+                let now = Instant::now();
+                let Ok(text) = msg.into_text() else { continue };
+                if let Ok(LiveMessage::Fix { fix, .. }) = serde_json::from_str(&text) {
+                    let i = ((fix.time_ms - first_ms) / 1000) as usize;
+                    if let Some(Some(t)) = sent.lock().ok().and_then(|s| s.get(i).copied()) {
+                        latencies.push((now - t).as_secs_f64() * 1000.0);
+                    }
+                }
+            }
+            latencies
+        }));
+    }
+    let mut next = tokio::time::interval(FANOUT_PERIOD);
+    for i in 0..FANOUT_EPOCHS {
+        next.tick().await;
+        // The epoch is complete (and its fix emitted) once its RMC arrives.
+        let bytes = epoch(i);
+        if let Ok(mut s) = sent.lock() {
+            s[i] = Some(Instant::now());
+        }
+        writer.write_all(bytes.as_bytes()).expect("write pty");
+    }
+    let mut all = Vec::new();
+    for r in readers {
+        all.extend(r.await.expect("console task"));
+    }
+    drop(server);
+    all
+}
+
+fn main() {
+    let runtime = tokio::runtime::Runtime::new().expect("runtime");
+    println!("homeward-bench: medians of {TRIALS} trials");
+    for per_read in [1, 16, 230] {
+        let rates: Vec<f64> = (0..TRIALS)
+            .map(|_| runtime.block_on(ingest_trial(per_read)))
+            .collect();
+        println!(
+            "ingest: {:>8.0} NMEA sentences/s persisted, {per_read:>3} sentences per read (target >= 20000)",
+            median(rates)
+        );
+    }
+    let (mut p50s, mut p99s, mut maxes, mut counts) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..TRIALS {
+        let mut lat = runtime.block_on(fanout_trial());
+        lat.sort_by(f64::total_cmp);
+        if lat.is_empty() {
+            println!("fan-out: no fixes arrived");
+            continue;
+        }
+        counts.push(lat.len() as f64);
+        p50s.push(percentile(&lat, 0.50));
+        p99s.push(percentile(&lat, 0.99));
+        maxes.push(*lat.last().unwrap_or(&0.0));
+    }
+    if !p50s.is_empty() {
+        println!(
+            "fan-out: {CONSOLES} consoles, {FANOUT_EPOCHS} fixes at {} Hz, {:.0} of {} deliveries: \
+             PTY write -> console p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms (target p99 <= 50)",
+            1000 / FANOUT_PERIOD.as_millis(),
+            median(counts),
+            CONSOLES * FANOUT_EPOCHS,
+            median(p50s),
+            median(p99s),
+            median(maxes)
+        );
+    }
+}
