@@ -45,16 +45,24 @@ impl WindProfile {
         if n == 0 {
             return Wind::default();
         }
-        // Index of the first level above alt_m.
-        let i = self.alts_m.partition_point(|&a| a <= alt_m);
-        if i == 0 {
+        if alt_m <= self.alts_m[0] {
             return self.winds[0];
         }
-        if i == n {
+        if alt_m >= self.alts_m[n - 1] {
             return self.winds[n - 1];
         }
-        let (a0, a1) = (self.alts_m[i - 1], self.alts_m[i]);
-        self.winds[i - 1].lerp(self.winds[i], (alt_m - a0) / (a1 - a0))
+        // Branch-free binary search for the last level at or below alt_m: predictions
+        // ask this thousands of times, and a few dozen levels is the usual size.
+        let (mut lo, mut len) = (0, n);
+        while len > 1 {
+            let half = len / 2;
+            if self.alts_m[lo + half] <= alt_m {
+                lo += half;
+            }
+            len -= half;
+        }
+        let (a0, a1) = (self.alts_m[lo], self.alts_m[lo + 1]);
+        self.winds[lo].lerp(self.winds[lo + 1], (alt_m - a0) / (a1 - a0))
     }
 }
 
@@ -78,6 +86,41 @@ mod tests {
         ]);
         assert!(p.at_alt(500.0).speed_mps() < 1e-9);
         assert!((p.at_alt(250.0).east_mps - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn finds_the_bracketing_levels_of_every_altitude() {
+        // Irregular levels; within each interval the wind is the straight line between
+        // its two ends, which a plain scan computes independently.
+        let alts: Vec<f64> = (0..23).map(|i| (i * i) as f64 * 37.0 + i as f64).collect();
+        let levels: Vec<(f64, Wind)> = alts
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| {
+                (
+                    a,
+                    Wind {
+                        east_mps: (i % 5) as f64,
+                        north_mps: -(i as f64),
+                    },
+                )
+            })
+            .collect();
+        let p = WindProfile::new(levels.clone());
+        for k in 0..2000 {
+            let z = k as f64 * 10.0 + 0.5;
+            let Some(i) = levels.windows(2).position(|w| w[0].0 <= z && z < w[1].0) else {
+                continue;
+            };
+            let (a, b) = (levels[i], levels[i + 1]);
+            let expect = a.1.lerp(b.1, (z - a.0) / (b.0 - a.0));
+            let got = p.at_alt(z);
+            assert!(
+                (got.east_mps - expect.east_mps).abs() < 1e-12
+                    && (got.north_mps - expect.north_mps).abs() < 1e-12,
+                "{z}"
+            );
+        }
     }
 
     #[test]
