@@ -78,6 +78,8 @@ pub struct Ui {
     pub uploads_done: u32,
     pub notice: String,
     pub now_ms: i64,
+    /// The last in-browser Monte Carlo: (runs, CEP50 m) or what went wrong.
+    pub monte_carlo: Option<Result<(usize, f64), String>>,
 }
 
 impl Default for Ui {
@@ -113,6 +115,7 @@ impl Default for Ui {
             uploads_done: 0,
             notice: String::new(),
             now_ms: 0,
+            monte_carlo: None,
         }
     }
 }
@@ -152,6 +155,7 @@ pub enum Action {
     UploadDone(Result<MissionResult, String>),
     Notice(String),
     Tick(i64),
+    MonteCarlo(Result<(usize, f64), String>),
 }
 
 impl Reducible for Ui {
@@ -281,6 +285,7 @@ impl Reducible for Ui {
             }
             Action::Notice(n) => s.notice = n,
             Action::Tick(t) => s.now_ms = t,
+            Action::MonteCarlo(r) => s.monte_carlo = Some(r),
         }
         Rc::new(s)
     }
@@ -306,6 +311,9 @@ pub type SharedRef = Rc<RefCell<Shared>>;
 
 /// Sources whose tracks the console draws.
 const SOURCES: [&str; 2] = ["tracker", "autopilot"];
+
+/// Descents flown by the in-browser Monte Carlo.
+const MONTE_CARLO_RUNS: usize = 50;
 
 /// Most points of the altitude chart.
 const CHART_POINTS: usize = 400;
@@ -759,6 +767,23 @@ pub fn app() -> Html {
         })
     };
 
+    let run_monte_carlo = {
+        let (shared, dispatch) = (shared.clone(), dispatch.clone());
+        let inputs = ui.inputs.clone();
+        let deploy = ui.plan.deploy_alt_m;
+        Callback::from(move |_: MouseEvent| {
+            let Some(deploy) = deploy else {
+                dispatch.dispatch(Action::MonteCarlo(Err("no deployment in the plan".into())));
+                return;
+            };
+            let r = crate::montecarlo::landing_scatter(&inputs, deploy, MONTE_CARLO_RUNS, 1);
+            if let (Ok((points, _)), Some(m)) = (&r, shared.borrow().map.as_ref()) {
+                m.set_scatter(points);
+            }
+            dispatch.dispatch(Action::MonteCarlo(r.map(|(p, cep)| (p.len(), cep))));
+        })
+    };
+
     let fit_plan = {
         let shared = shared.clone();
         Callback::from(move |_: MouseEvent| {
@@ -795,7 +820,7 @@ pub fn app() -> Html {
             </div>
             <div id="side" class="panel">
                 { panels::layers::view(&ui, &dispatch) }
-                { panels::planning::view(&ui, &dispatch, &fit_plan) }
+                { panels::planning::view(&ui, &dispatch, &fit_plan, &run_monte_carlo) }
                 { panels::flights::view(&ui, &dispatch, &shared, &select) }
                 { panels::mission::view(&ui, &dispatch) }
             </div>

@@ -8,6 +8,7 @@ mod geojson;
 mod grid;
 mod live;
 mod map_view;
+mod montecarlo;
 mod panels;
 mod plan;
 mod replay_marks;

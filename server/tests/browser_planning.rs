@@ -62,20 +62,39 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     assert_eq!(first["burst"], 1, "burst markers");
     assert_eq!(first["landing"], 2, "landing regions");
     assert_eq!(first["landing_robust"], 1, "robust landing regions");
-    let corridors: u64 = first["summary"]["corridors"].as_str().unwrap().parse().unwrap();
+    let corridors: u64 = first["summary"]["corridors"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert_eq!(first["corridors"].as_u64().unwrap(), corridors);
-    let waypoints: u64 = first["summary"]["waypoints"].as_str().unwrap().parse().unwrap();
+    let waypoints: u64 = first["summary"]["waypoints"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(waypoints > 0);
     assert_eq!(first["waypoints"].as_u64().unwrap(), waypoints);
 
-    browser.client.find(Locator::Id("fit-plan")).await.unwrap().click().await.unwrap();
+    browser
+        .client
+        .find(Locator::Id("fit-plan"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
     tokio::time::sleep(Duration::from_millis(600)).await;
     let shot = browser.screenshot("console-plan.png").await;
     println!("console: screenshot {}", shot.display());
     let before = browser.js(COUNTS).await;
 
     // Drag the target marker 25 px left and 15 px up with the mouse.
-    let target = browser.client.find(Locator::Css(".hw-target")).await.unwrap();
+    let target = browser
+        .client
+        .find(Locator::Css(".hw-target"))
+        .await
+        .unwrap();
     let step = |x, y| PointerAction::MoveBy {
         duration: Some(Duration::from_millis(50)),
         x,
@@ -98,17 +117,27 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
             button: MOUSE_BUTTON_LEFT,
         });
     browser.client.perform_actions(drag).await.unwrap();
-    let after = wait_for(Duration::from_secs(10), "a replan after the drag", || async {
-        let v = browser.js(COUNTS).await;
-        (v["target_lat"] != before["target_lat"] && v["corridors"].as_u64().unwrap_or(0) > 0)
-            .then_some(v)
-    })
+    let after = wait_for(
+        Duration::from_secs(10),
+        "a replan after the drag",
+        || async {
+            let v = browser.js(COUNTS).await;
+            (v["target_lat"] != before["target_lat"] && v["corridors"].as_u64().unwrap_or(0) > 0)
+                .then_some(v)
+        },
+    )
     .await;
     // Up on the screen is north: the target's latitude grew.
     let lat = |v: &serde_json::Value| v["target_lat"].as_str().unwrap().parse::<f64>().unwrap();
     assert!(lat(&after) > lat(&before), "target moved north");
-    assert_ne!(after["corridor_d"], before["corridor_d"], "corridors follow the target");
-    assert_eq!(after["landing_d"], before["landing_d"], "the landing region does not");
+    assert_ne!(
+        after["corridor_d"], before["corridor_d"],
+        "corridors follow the target"
+    );
+    assert_eq!(
+        after["landing_d"], before["landing_d"],
+        "the landing region does not"
+    );
 
     // Dragging the first waypoint bends the guided path; the corridors stay.
     let waypoint = browser
@@ -133,28 +162,57 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
             button: MOUSE_BUTTON_LEFT,
         });
     browser.client.perform_actions(drag).await.unwrap();
-    let bent = wait_for(Duration::from_secs(10), "the guided path through the moved waypoint", || async {
-        let v = browser.js(COUNTS).await;
-        (v["guided_d"] != after["guided_d"]).then_some(v)
-    })
+    let bent = wait_for(
+        Duration::from_secs(10),
+        "the guided path through the moved waypoint",
+        || async {
+            let v = browser.js(COUNTS).await;
+            (v["guided_d"] != after["guided_d"]).then_some(v)
+        },
+    )
     .await;
-    assert_eq!(bent["corridor_d"], after["corridor_d"], "corridors unchanged by a waypoint");
+    assert_eq!(
+        bent["corridor_d"], after["corridor_d"],
+        "corridors unchanged by a waypoint"
+    );
 
     // A fix from the tracker gives the flight panel an altitude to show.
     for i in 0..3 {
-        tracker.write(epoch(&format!("1000{i:02}"), 39.6, -104.0 + 0.004 * i as f64, 1600.0).as_bytes());
+        tracker.write(
+            epoch(
+                &format!("1000{i:02}"),
+                39.6,
+                -104.0 + 0.004 * i as f64,
+                1600.0,
+            )
+            .as_bytes(),
+        );
     }
     let texts = "return { alt: document.getElementById('flight-alt').textContent, \
         deploy: document.getElementById('plan-deploy').textContent, \
         burst: document.getElementById('burst-alt').value, \
         units: document.getElementById('status').dataset.units };";
-    let metric = wait_for(Duration::from_secs(10), "the tracker's altitude", || async {
-        let v = browser.js(texts).await;
-        v["alt"].as_str().is_some_and(|a| a.ends_with(" m")).then_some(v)
-    })
+    let metric = wait_for(
+        Duration::from_secs(10),
+        "the tracker's altitude",
+        || async {
+            let v = browser.js(texts).await;
+            v["alt"]
+                .as_str()
+                .is_some_and(|a| a.ends_with(" m"))
+                .then_some(v)
+        },
+    )
     .await;
     assert_eq!(metric["alt"], "1600 m");
-    browser.client.find(Locator::Id("units")).await.unwrap().click().await.unwrap();
+    browser
+        .client
+        .find(Locator::Id("units"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
     let imperial = wait_for(Duration::from_secs(5), "imperial units", || async {
         let v = browser.js(texts).await;
         (v["units"] == "imperial").then_some(v)
@@ -164,7 +222,10 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     assert_eq!(imperial["alt"], "5249 ft");
     assert_eq!(imperial["burst"], "91863.52");
     let ratio = number(&imperial["deploy"]) / number(&metric["deploy"]);
-    assert!((ratio - 1.0 / 0.3048).abs() < 0.001, "deploy altitude ratio {ratio}");
+    assert!(
+        (ratio - 1.0 / 0.3048).abs() < 0.001,
+        "deploy altitude ratio {ratio}"
+    );
     assert!(imperial["deploy"].as_str().unwrap().ends_with(" ft"));
 
     // Hiding the corridor layer takes its polygons off the map.
@@ -182,5 +243,33 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     })
     .await;
     assert_eq!(hidden["landing"], 2, "other layers stay");
+
+    // Monte Carlo in the browser: one scatter point per simulated descent.
+    let t_mc = Instant::now();
+    browser
+        .client
+        .find(Locator::Id("run-monte-carlo"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let mc = wait_for(Duration::from_secs(60), "the Monte Carlo scatter", || async {
+        let v = browser
+            .js("const m = document.getElementById('mc-summary'); \
+                 return { runs: m ? m.dataset.runs : null, text: m ? m.textContent : '', \
+                          points: document.querySelectorAll('path.hw-scatter').length };")
+            .await;
+        v["runs"].is_string().then_some(v)
+    })
+    .await;
+    println!(
+        "console: in-browser Monte Carlo of {} descents in {} ms: {}",
+        mc["runs"].as_str().unwrap_or("?"),
+        t_mc.elapsed().as_millis(),
+        mc["text"].as_str().unwrap_or("")
+    );
+    assert_eq!(mc["runs"], "50", "{}", mc["text"]);
+    assert_eq!(mc["points"], 50);
     browser.close().await;
 }

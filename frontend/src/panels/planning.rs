@@ -190,6 +190,18 @@ fn click_mode(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     }
 }
 
+fn monte_carlo(ui: &Ui) -> Html {
+    match &ui.monte_carlo {
+        None => html! {},
+        Some(Ok((runs, cep50))) => html! {
+            <div id="mc-summary" data-runs={runs.to_string()}>
+                { format!("{runs} simulated descents (thesis parafoil airframe, firmware guidance): half land within {} of the target", units::distance(*cep50, ui.units)) }
+            </div>
+        },
+        Some(Err(e)) => html! { <div id="mc-summary" class="error" data-runs="0">{ e }</div> },
+    }
+}
+
 fn summary(ui: &Ui) -> Html {
     let p = &ui.plan;
     let u = ui.units;
@@ -265,7 +277,12 @@ fn ascent(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     }
 }
 
-pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, fit_plan: &Callback<MouseEvent>) -> Html {
+pub fn view(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    fit_plan: &Callback<MouseEvent>,
+    run_monte_carlo: &Callback<MouseEvent>,
+) -> Html {
     let i = &ui.inputs;
     let f = |id, label, value, kind, set: Setter| field(ui, dispatch, id, label, value, kind, set);
     let deploy = i.deploy_alt_m.unwrap_or(f64::NAN);
@@ -286,6 +303,8 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, fit_plan: &Callback<Mo
             <summary>{"Planning"}</summary>
             { click_mode(ui, dispatch) }
             <button id="fit-plan" onclick={fit_plan.clone()}>{"Show the whole plan"}</button>
+            <button id="run-monte-carlo" onclick={run_monte_carlo.clone()}>{"Monte Carlo landings"}</button>
+            { monte_carlo(ui) }
             { summary(ui) }
             <fieldset><legend>{"Launch"}</legend>
                 { f("launch-lat", "Latitude", i.launch_lat_deg, Kind::Deg, |i, v| i.launch_lat_deg = v) }
