@@ -70,6 +70,10 @@ pub struct Ui {
     pub links: Vec<LinkHealth>,
     pub prediction: Option<LivePrediction>,
     pub events: Vec<FlightEvent>,
+    /// Launch, burst and landing found in the loaded track (for the seek bar).
+    pub phase_events: Vec<FlightEvent>,
+    /// First to last fix of the loaded track, ms.
+    pub flight_span_ms: i64,
     pub replay: Option<ReplayState>,
     pub replay_speed: f64,
     pub token: Option<String>,
@@ -108,6 +112,8 @@ impl Default for Ui {
             links: Vec::new(),
             prediction: None,
             events: Vec::new(),
+            phase_events: Vec::new(),
+            flight_span_ms: 0,
             replay: None,
             replay_speed: 10.0,
             token: session::token(),
@@ -147,6 +153,7 @@ pub enum Action {
     Prediction(LivePrediction),
     Event(FlightEvent),
     Events(Vec<FlightEvent>),
+    Phases(Vec<FlightEvent>, i64),
     Job(JobProgress),
     Replay(ReplayState),
     ReplaySpeed(f64),
@@ -244,6 +251,10 @@ impl Reducible for Ui {
                 }
             }
             Action::Events(e) => s.events = e,
+            Action::Phases(e, span) => {
+                s.phase_events = e;
+                s.flight_span_ms = span;
+            }
             Action::Job(j) => {
                 if j.kind == "mission_upload" {
                     s.upload.progress = j.progress;
@@ -433,6 +444,16 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     }
     dispatch.dispatch(Action::Shown(id));
     dispatch.dispatch(Action::Events(events));
+    if new_flight {
+        let span = match (s.tracker.first(), s.tracker.last()) {
+            (Some(a), Some(b)) => b.time_ms - a.time_ms,
+            _ => 0,
+        };
+        dispatch.dispatch(Action::Phases(
+            crate::replay_marks::phase_events(&s.tracker),
+            span,
+        ));
+    }
     publish(&s, &dispatch, true);
 }
 

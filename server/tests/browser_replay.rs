@@ -70,6 +70,26 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         t0.elapsed().as_millis()
     );
     assert!(loaded["drawn"].as_u64().unwrap() <= 4000);
+    // Launch, burst and landing marked on the seek bar.
+    let marks = wait_for(Duration::from_secs(5), "phase marks on the seek bar", || async {
+        let m = browser
+            .js("return [...document.querySelectorAll('.seek-mark')].map(m => m.className);")
+            .await;
+        (m.as_array().is_some_and(|a| a.len() >= 3)).then_some(m)
+    })
+    .await;
+    for kind in ["launch", "burst", "landing"] {
+        assert!(marks.to_string().contains(kind), "{kind} mark in {marks}");
+    }
+    // Every export link answers with a file.
+    let exports = browser
+        .js("return Promise.all([...document.querySelectorAll('a.export')].map(a => \
+               fetch(a.href).then(r => [a.textContent, r.status]))).then(x => x);")
+        .await;
+    assert_eq!(
+        exports,
+        serde_json::json!([["GPX", 200], ["KML", 200], ["CSV", 200], ["GEOJSON", 200]])
+    );
     // Picking it in the flights list shows the same flight.
     browser
         .client
@@ -88,8 +108,19 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .select_by_value("100")
         .await
         .unwrap();
-    browser.client.find(Locator::Id("replay-play")).await.unwrap().click().await.unwrap();
-    browser.client.send_alert_text(&token(&server)).await.unwrap();
+    browser
+        .client
+        .find(Locator::Id("replay-play"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    browser
+        .client
+        .send_alert_text(&token(&server))
+        .await
+        .unwrap();
     browser.client.accept_alert().await.unwrap();
 
     // Cut back to the start, then growing fix by fix.
@@ -99,22 +130,39 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         (n > 0 && n < 1000).then_some(v)
     })
     .await;
-    let later = wait_for(Duration::from_secs(20), "the replayed track growing", || async {
-        let v = browser.js(STATE).await;
-        (v["fixes"].as_u64().unwrap_or(0) > early["fixes"].as_u64().unwrap() + 100
-            && v["drawn"].as_u64().unwrap_or(0) > early["drawn"].as_u64().unwrap())
-        .then_some(v)
-    })
+    let later = wait_for(
+        Duration::from_secs(20),
+        "the replayed track growing",
+        || async {
+            let v = browser.js(STATE).await;
+            (v["fixes"].as_u64().unwrap_or(0) > early["fixes"].as_u64().unwrap() + 100
+                && v["drawn"].as_u64().unwrap_or(0) > early["drawn"].as_u64().unwrap())
+            .then_some(v)
+        },
+    )
     .await;
-    println!("console: replay grew the track from {} to {} fixes", early["fixes"], later["fixes"]);
+    println!(
+        "console: replay grew the track from {} to {} fixes",
+        early["fixes"], later["fixes"]
+    );
     let shot = browser.screenshot("console-replay.png").await;
     println!("console: screenshot {}", shot.display());
 
-    browser.client.find(Locator::Id("replay-pause")).await.unwrap().click().await.unwrap();
+    browser
+        .client
+        .find(Locator::Id("replay-pause"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
     tokio::time::sleep(Duration::from_millis(800)).await;
     let paused = browser.js(STATE).await;
     tokio::time::sleep(Duration::from_millis(1000)).await;
     let still = browser.js(STATE).await;
-    assert_eq!(paused["fixes"], still["fixes"], "paused replay stops the track");
+    assert_eq!(
+        paused["fixes"], still["fixes"],
+        "paused replay stops the track"
+    );
     browser.close().await;
 }

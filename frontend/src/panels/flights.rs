@@ -14,7 +14,7 @@ const SPEEDS: [f64; 5] = [1.0, 5.0, 10.0, 50.0, 100.0];
 
 fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, shared: &SharedRef) -> Html {
     let r = ui.replay.as_ref();
-    let duration = r.map_or(0, |r| r.duration_ms);
+    let duration = r.map_or(ui.flight_span_ms, |r| r.duration_ms);
     // Position: what the server said, or how far the shown track has got.
     let position = match (r, ui.last.as_ref(), ui.first_fix_ms) {
         (Some(r), Some(l), Some(f)) if r.playing => (l.time_ms - f).max(r.position_ms),
@@ -22,7 +22,14 @@ fn replay_controls(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, shared: &Shared
         _ => 0,
     };
     let start = ui.first_fix_ms.unwrap_or(0);
-    let m = marks(&ui.events, start, duration);
+    // The server's events, plus the phases found in the track where it has none of them.
+    let mut events = ui.events.clone();
+    for p in &ui.phase_events {
+        if !events.iter().any(|e| e.kind == p.kind) {
+            events.push(p.clone());
+        }
+    }
+    let m = marks(&events, start, duration);
     let play = {
         let (ui, d, sh) = (ui.clone(), dispatch.clone(), shared.clone());
         move |_| {
