@@ -2,6 +2,9 @@
 //! limits. The MAVLink PARAM_* protocol, the EEPROM image and the planner's simulator all use it.
 //! Defaults come from the thesis (App. F `head_P`, `roll_max`, `roll_Integrator_max`; App. B
 //! altitudes; B.1 capture radius 50 ft) unless the comment says otherwise.
+//!
+//! The position in the table is the MAVLink param_index and the EEPROM slot: new parameters
+//! go at the end, so stored values of older firmware keep their meaning.
 
 use thiserror::Error;
 

@@ -9,8 +9,8 @@
 //!
 //! | bytes          | record |
 //! |----------------|--------|
-//! | 0x000..0x080   | parameters: magic, version, count, f32 × count, CRC |
-//! | 0x080..0x090   | home point: magic, version, lat, lon, alt, CRC |
+//! | 0x000..0x0C0   | parameters: magic, version, count, f32 × count, CRC (room for 46) |
+//! | 0x0C0..0x0D1   | home point: magic, version, lat, lon, alt, CRC |
 //! | 0x100..0x500   | mission slot A: header (8 B) + items (12 B each) |
 //! | 0x500..0x900   | mission slot B |
 
@@ -45,7 +45,13 @@ impl Eeprom for RamEeprom {
 }
 
 const PARAMS_ADDR: u16 = 0x000;
-const HOME_ADDR: u16 = 0x080;
+const HOME_ADDR: u16 = 0x0C0;
+/// Most parameters the record has room for.
+const PARAMS_MAX: usize = (HOME_ADDR - PARAMS_ADDR - 6) as usize / 4;
+const _: () = assert!(
+    COUNT <= PARAMS_MAX,
+    "parameter table outgrew its EEPROM record"
+);
 const SLOT_ADDR: [u16; 2] = [0x100, 0x500];
 const SLOT_HEADER: u16 = 8;
 const ITEM_LEN: u16 = 12;
@@ -87,18 +93,23 @@ fn write_u16<E: Eeprom>(e: &mut E, addr: u16, v: u16) {
     write_bytes(e, addr, &v.to_le_bytes());
 }
 
-/// Loads the parameters, or None if the record is missing or corrupt.
+/// Loads the parameters, or None if the record is missing or corrupt. A record written by a
+/// firmware with fewer parameters (new ones are only ever appended to the table) keeps its
+/// values and the newer parameters start at their defaults; surplus stored values are ignored.
 pub fn load_params<E: Eeprom>(e: &mut E) -> Option<Params> {
-    let body = 4 + 4 * COUNT as u16;
+    let stored = e.read(PARAMS_ADDR + 3) as usize;
     if read_u16(e, PARAMS_ADDR) != PARAMS_MAGIC
         || e.read(PARAMS_ADDR + 2) != LAYOUT_VERSION
-        || e.read(PARAMS_ADDR + 3) as usize != COUNT
-        || crc_range(e, PARAMS_ADDR, body) != read_u16(e, PARAMS_ADDR + body)
+        || stored > PARAMS_MAX
     {
         return None;
     }
-    let mut values = [0f32; COUNT];
-    for (i, v) in values.iter_mut().enumerate() {
+    let body = 4 + 4 * stored as u16;
+    if crc_range(e, PARAMS_ADDR, body) != read_u16(e, PARAMS_ADDR + body) {
+        return None;
+    }
+    let mut values = *Params::defaults().values();
+    for (i, v) in values.iter_mut().enumerate().take(stored) {
         let mut b = [0u8; 4];
         read_bytes(e, PARAMS_ADDR + 4 + 4 * i as u16, &mut b);
         *v = f32::from_le_bytes(b);
@@ -364,6 +375,27 @@ mod tests {
         save_home(&mut e, &wp(7));
         assert_eq!(load_params(&mut e), Some(p));
         assert_eq!(load_home(&mut e), Some(wp(7)));
+    }
+
+    #[test]
+    fn params_saved_by_a_firmware_with_fewer_parameters_keep_their_values() {
+        let mut e = RamEeprom::default();
+        let mut p = Params::defaults();
+        p.set(Param::SteerKp, 0.3).unwrap();
+        p.set(Param::GpsBaud, 9600.0).unwrap(); // the last parameter
+        save_params(&mut e, &p);
+        // Rewrite the record as a firmware without the last parameter would have left it.
+        let older = COUNT as u16 - 1;
+        e.0[3] = older as u8;
+        let crc = crc_range(&mut e, PARAMS_ADDR, 4 + 4 * older);
+        write_u16(&mut e, PARAMS_ADDR + 4 + 4 * older, crc);
+        let loaded = load_params(&mut e).expect("valid older record");
+        assert_eq!(loaded.get(Param::SteerKp), 0.3, "stored value kept");
+        assert_eq!(
+            loaded.get(Param::GpsBaud),
+            4800.0,
+            "unknown to the old record: default"
+        );
     }
 
     #[test]
