@@ -271,3 +271,42 @@ fn kinematic_and_6dof_models_take_the_same_time_to_come_down() {
     );
     assert!((tk / ts - 1.0).abs() < 0.05);
 }
+
+#[test]
+fn em406a_altitude_freeze_above_23_7_km_is_refused_and_the_canopy_still_opens_on_time() {
+    let f = fly_setup(Setup {
+        release: Vec3::new(0.0, 0.0, 30_000.0),
+        deploy_alt_m: 5000.0,
+        feed: FixFeed::Nmea,
+        gps: GpsModel {
+            fault: GpsFault::AltitudeFreezeAbove { alt_m: 23_700.0 },
+            ..GpsModel::perfect(1.0)
+        },
+        // Moving over the ground: a frozen altitude only counts while the fix moves.
+        wind: ConstantWind(Wind {
+            east_mps: 10.0,
+            north_mps: 0.0,
+        }),
+        ..Setup::default()
+    });
+    let fault_at = f
+        .events
+        .iter()
+        .position(|e| *e == Event::GpsFault(FixFault::FrozenAltitude));
+    let free_fall_at = f
+        .events
+        .iter()
+        .position(|e| matches!(e, Event::Phase(t) if t.to == Phase::FreeFall));
+    println!("{:?}", f.events);
+    assert!(fault_at.is_some(), "the frozen altitude is refused");
+    assert!(
+        fault_at < free_fall_at,
+        "free fall is only declared on good fixes"
+    );
+    let deployed = f.deployed_at.expect("the canopy opened");
+    assert!(
+        deployed.z <= 5000.0 && deployed.z > 5000.0 - 100.0,
+        "{}",
+        deployed.z
+    );
+}
