@@ -132,7 +132,9 @@ pub struct Kinematic {
     pub t_s: f64,
     /// North, east, altitude MSL.
     pub pos: Vec3,
-    pub heading_rad: f64,
+    /// Heading as a unit vector (sin ψ, cos ψ), turned by a small-angle rotation each
+    /// step: a sin/cos per step would be a tenth of an ensemble's run time.
+    heading: (f64, f64),
     pub turn_rate_rps: f64,
     pub da: f64,
     vel: Vec3,
@@ -140,6 +142,17 @@ pub struct Kinematic {
     /// 1 − e^(−dt/τ): the turn-rate filter gain per step.
     turn_gain: f64,
     glide_sin_cos: (f64, f64),
+}
+
+/// (sin ψ, cos ψ) turned by `d` radians. Per step |d| < 0.1, where the series to d⁵/d⁶
+/// is exact to 2e-12 per step; renormalising keeps the vector unit.
+fn turned((s, c): (f64, f64), d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0));
+    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+    let (s2, c2) = (s * cd + c * sd, c * cd - s * sd);
+    let k = 1.0 / (s2 * s2 + c2 * c2).sqrt();
+    (s2 * k, c2 * k)
 }
 
 /// √(ρ0/ρ) interpolated across a 20 m altitude band, refreshed when the vehicle leaves
@@ -184,7 +197,7 @@ impl Kinematic {
             airspeed_offset_mps: 0.0,
             t_s: 0.0,
             pos,
-            heading_rad,
+            heading: heading_rad.sin_cos(),
             turn_rate_rps: 0.0,
             da: 0.0,
             vel: Vec3::ZERO,
@@ -192,6 +205,11 @@ impl Kinematic {
             turn_gain: 1.0 - (-params.step_s / params.turn_time_s).exp(),
             glide_sin_cos: params.glide_angle_rad.sin_cos(),
         }
+    }
+
+    /// Heading, radians from north, (−π, π].
+    pub fn heading_rad(&self) -> f64 {
+        self.heading.0.atan2(self.heading.1)
     }
 
     /// True airspeed at the current altitude.
@@ -229,7 +247,7 @@ impl FlightModel for Kinematic {
         let (sg, cg) = self.glide_sin_cos;
         let (lat, lon) = self.frame.to_geodetic(self.pos.x, self.pos.y);
         let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
-        let (sh, ch) = self.heading_rad.sin_cos();
+        let (sh, ch) = self.heading;
         let horizontal = v_level * cg * (1.0 + p.speed_per_tan2_bank * t2);
         let sink = v_level * sg * (1.0 + p.sink_per_tan2_bank * t2);
         self.vel = Vec3::new(
@@ -242,7 +260,26 @@ impl FlightModel for Kinematic {
         // Eq. 2.11: the steady turn rate grows with the true airspeed.
         let target = p.turn_rate_per_da_sl * self.da * v_level / p.airspeed_sl_mps;
         self.turn_rate_rps += (target - self.turn_rate_rps) * self.turn_gain;
-        self.heading_rad += self.turn_rate_rps * dt;
+        self.heading = turned(self.heading, self.turn_rate_rps * dt);
         self.t_s += dt;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_turns_add_up_to_the_exact_rotation() {
+        let mut h = 0.3f64.sin_cos();
+        for _ in 0..10_000 {
+            h = turned(h, 0.07);
+        }
+        let expected: f64 = 0.3 + 700.0;
+        // 10,000 steps of at most 2e-12 each.
+        let err = (h.0 - expected.sin())
+            .abs()
+            .max((h.1 - expected.cos()).abs());
+        assert!(err < 3e-8, "{err}");
     }
 }
