@@ -4,11 +4,14 @@
 //! 1. NMEA sentences persisted per second through the real ingest path (tracker codec →
 //!    `Store::ingest`, one transaction per read, as the link runner does → live publish), at
 //!    several sentences per read. Target ≥ 20,000/s.
+//!    And the same end to end: sentences written as fast as a pseudo-terminal takes them into
+//!    the real `homeward` process, counted in its SQLite file.
 //! 2. Live fan-out: the real `homeward` process reading a pseudo-terminal tracker, 100
 //!    WebSocket consoles on loopback; latency from writing an epoch into the PTY to each
 //!    console receiving its fix (so it includes decode and the SQLite commit). Target p99 ≤ 50 ms.
 //!
-//! Bounded loops on loopback only; it stops by itself in well under a minute.
+//! Bounded loops on loopback only; it stops by itself in a few minutes. Name `ingest` or
+//! `fanout` after `--` to run one part only.
 
 use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
@@ -120,6 +123,36 @@ fn start_server(data_dir: &std::path::Path, tracker: &str) -> Server {
     Server { child, base }
 }
 
+/// Sentences per second from a PTY written flat out to rows in the server's SQLite file.
+async fn pty_ingest_trial() -> f64 {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let pty = homeward_server::demo::open_pty().expect("pty");
+    let mut writer = std::fs::File::from(pty.master.try_clone().expect("dup"));
+    let _server = start_server(dir.path(), &format!("{}:9600", pty.slave_path.display()));
+    let log: Vec<u8> = (0..INGEST_EPOCHS)
+        .flat_map(|i| epoch(i).into_bytes())
+        .collect();
+    let total = log.iter().filter(|&&b| b == b'\n').count() as i64;
+    let start = Instant::now();
+    let feeder = std::thread::spawn(move || writer.write_all(&log).expect("write pty"));
+    let store = Store::open(dir.path()).await.expect("store");
+    let deadline = start + Duration::from_secs(60);
+    loop {
+        // The server's first flight is the one the link started.
+        if store.raw_count(1, LINK).await.unwrap_or(0) >= total {
+            break;
+        }
+        if Instant::now() > deadline {
+            println!("ingest (pty): not all {total} sentences stored within 60 s");
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let rate = total as f64 / start.elapsed().as_secs_f64();
+    feeder.join().expect("feeder");
+    rate
+}
+
 /// Per-fix latencies (ms) seen by every console in one trial.
 async fn fanout_trial() -> Vec<f64> {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -180,7 +213,21 @@ async fn fanout_trial() -> Vec<f64> {
 
 fn main() {
     let runtime = tokio::runtime::Runtime::new().expect("runtime");
+    let parts: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let run = |part: &str| parts.is_empty() || parts.iter().any(|p| p == part);
     println!("homeward-bench: medians of {TRIALS} trials");
+    if run("ingest") {
+        ingest(&runtime);
+    }
+    if run("fanout") {
+        fanout(&runtime);
+    }
+}
+
+fn ingest(runtime: &tokio::runtime::Runtime) {
     for per_read in [1, 16, 230] {
         let rates: Vec<f64> = (0..TRIALS)
             .map(|_| runtime.block_on(ingest_trial(per_read)))
@@ -190,6 +237,16 @@ fn main() {
             median(rates)
         );
     }
+    let rates: Vec<f64> = (0..TRIALS)
+        .map(|_| runtime.block_on(pty_ingest_trial()))
+        .collect();
+    println!(
+        "ingest: {:>8.0} NMEA sentences/s persisted end to end, PTY -> homeward -> SQLite (target >= 20000)",
+        median(rates)
+    );
+}
+
+fn fanout(runtime: &tokio::runtime::Runtime) {
     let (mut p50s, mut p99s, mut maxes, mut counts) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..TRIALS {
@@ -215,5 +272,7 @@ fn main() {
             median(p99s),
             median(maxes)
         );
+        let each: Vec<String> = p99s.iter().map(|p| format!("{p:.1}")).collect();
+        println!("fan-out: p99 of each trial, ms: {}", each.join(", "));
     }
 }
