@@ -269,7 +269,7 @@ fn fanout(runtime: &tokio::runtime::Runtime) {
             median(counts),
             CONSOLES * FANOUT_EPOCHS,
             median(p50s),
-            median(p99s),
+            median(p99s.clone()),
             median(maxes)
         );
         let each: Vec<String> = p99s.iter().map(|p| format!("{p:.1}")).collect();
