@@ -87,10 +87,15 @@ pub struct Ui {
 }
 
 impl Default for Ui {
+    /// The example plan, launching at the next whole hour.
     fn default() -> Self {
+        const HOUR_MS: f64 = 3_600_000.0;
         Self {
             units: Units::Metric,
-            inputs: PlanInputs::default(),
+            inputs: PlanInputs {
+                launch_time_ms: ((js_sys::Date::now() / HOUR_MS).ceil() * HOUR_MS) as i64,
+                ..PlanInputs::default()
+            },
             plan: Rc::new(PlanView::default()),
             plan_ms: 0.0,
             corridor: None,
@@ -813,6 +818,14 @@ pub fn app() -> Html {
             }
         })
     };
+    let fit_descent = {
+        let shared = shared.clone();
+        Callback::from(move |_: MouseEvent| {
+            if let Some(m) = shared.borrow().map.as_ref() {
+                m.fit_descent();
+            }
+        })
+    };
 
     let last = ui.last.as_ref();
     html! {
@@ -841,7 +854,7 @@ pub fn app() -> Html {
             </div>
             <div id="side" class="panel">
                 { panels::layers::view(&ui, &dispatch) }
-                { panels::planning::view(&ui, &dispatch, &fit_plan, &run_monte_carlo) }
+                { panels::planning::view(&ui, &dispatch, [&fit_plan, &fit_descent, &run_monte_carlo]) }
                 { panels::flights::view(&ui, &dispatch, &shared, &select) }
                 { panels::mission::view(&ui, &dispatch) }
             </div>

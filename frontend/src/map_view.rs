@@ -251,20 +251,50 @@ impl MapView {
         self.group(id).add_layer(layer.unchecked_ref());
     }
 
+    /// Fits the view to the points, leaving room for the flight panel on the left.
+    fn fit(&self, pts: js_sys::Array) {
+        if pts.length() < 2 {
+            return;
+        }
+        let bounds = Polyline::new(&pts).get_bounds();
+        let opts = js_sys::Object::new();
+        let pad = |x: f64, y: f64| js_sys::Array::of2(&x.into(), &y.into());
+        let _ = js_sys::Reflect::set(&opts, &"paddingTopLeft".into(), &pad(370.0, 20.0));
+        let _ = js_sys::Reflect::set(&opts, &"paddingBottomRight".into(), &pad(20.0, 20.0));
+        let fit = js_sys::Reflect::get(&self.map, &"fitBounds".into())
+            .ok()
+            .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+        if let Some(f) = fit {
+            let _ = f.call2(&self.map, &bounds, &opts);
+        }
+    }
+
     /// Frames the whole predicted flight and the target.
     pub fn fit_plan(&self) {
         let Some(p) = &self.plan else { return };
-        let pts: js_sys::Array = p
-            .ascent
-            .iter()
-            .chain(&p.free_fall)
-            .map(|q| ll(q.0, q.1))
-            .chain(std::iter::once(ll(p.target.0, p.target.1)))
-            .collect();
-        if pts.length() > 1 {
-            let bounds = Polyline::new(&pts).get_bounds();
-            self.map.fit_bounds(&bounds);
-        }
+        self.fit(
+            p.ascent
+                .iter()
+                .chain(&p.free_fall)
+                .map(|q| ll(q.0, q.1))
+                .chain(std::iter::once(ll(p.target.0, p.target.1)))
+                .collect(),
+        );
+    }
+
+    /// Frames the guided descent: deployment, corridors, guided path and target.
+    pub fn fit_descent(&self) {
+        let Some(p) = &self.plan else { return };
+        self.fit(
+            p.regions
+                .iter()
+                .filter(|r| r.kind == "corridor" && !r.robust)
+                .flat_map(|r| r.ring.iter().map(|q| ll(q.0, q.1)))
+                .chain(p.guided.iter().map(|q| ll(q.0, q.1)))
+                .chain(p.deployment.iter().map(|q| ll(q.0, q.1)))
+                .chain(std::iter::once(ll(p.target.0, p.target.1)))
+                .collect(),
+        );
     }
 
     /// Redraws every plan layer from a freshly computed plan.

@@ -87,6 +87,12 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     tokio::time::sleep(Duration::from_millis(600)).await;
     let shot = browser.screenshot("console-plan.png").await;
     println!("console: screenshot {}", shot.display());
+    // Zoomed in on the guided descent for the drags.
+    browser.client.find(Locator::Id("fit-descent")).await.unwrap().click().await.unwrap();
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    let shot = browser.screenshot("console-descent.png").await;
+    println!("console: screenshot {}", shot.display());
+
     let before = browser.js(COUNTS).await;
 
     // Drag the target marker 25 px left and 15 px up with the mouse.

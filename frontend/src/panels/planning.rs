@@ -280,8 +280,7 @@ fn ascent(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
 pub fn view(
     ui: &Ui,
     dispatch: &UseReducerDispatcher<Ui>,
-    fit_plan: &Callback<MouseEvent>,
-    run_monte_carlo: &Callback<MouseEvent>,
+    [fit_plan, fit_descent, run_monte_carlo]: [&Callback<MouseEvent>; 3],
 ) -> Html {
     let i = &ui.inputs;
     let f = |id, label, value, kind, set: Setter| field(ui, dispatch, id, label, value, kind, set);
@@ -302,7 +301,8 @@ pub fn view(
         <details id="planning" open=true>
             <summary>{"Planning"}</summary>
             { click_mode(ui, dispatch) }
-            <button id="fit-plan" onclick={fit_plan.clone()}>{"Show the whole plan"}</button>
+            <button id="fit-plan" onclick={fit_plan.clone()}>{"Whole flight"}</button>
+            <button id="fit-descent" onclick={fit_descent.clone()}>{"Guided descent"}</button>
             <button id="run-monte-carlo" onclick={run_monte_carlo.clone()}>{"Monte Carlo landings"}</button>
             { monte_carlo(ui) }
             { summary(ui) }
