@@ -32,7 +32,8 @@ pub struct Uncertainty {
     pub wind_speed_mps: f64,
     /// Rotation of the whole profile: ± this, degrees.
     pub wind_dir_deg: f64,
-    /// The real deployment point lies uniformly inside a disc of this radius about the
+    /// Deployment-point error: the real release point (and so, after the short free
+    /// fall, the deployment point) lies uniformly inside a disc of this radius about the
     /// planned one, m.
     pub deploy_radius_m: f64,
     /// Equivalent-airspeed error range, m/s.
