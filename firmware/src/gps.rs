@@ -12,6 +12,7 @@ use crate::params::{Param, Params};
 pub struct Fix {
     /// Local clock at reception, ms.
     pub time_ms: u32,
+    /// UTC time of day of the fix, ms (0 if the receiver sent none).
     pub utc_ms: u32,
     pub pos: GeoPoint,
     pub alt_m: f32,
@@ -108,7 +109,9 @@ impl Gps {
                 None
             }
             Ok(Sentence::Vtg(v)) => {
-                self.velocity = Some((now_ms, v.course_deg.unwrap_or(0.0), v.ground_speed_mps));
+                if let Some(speed) = v.ground_speed_mps {
+                    self.velocity = Some((now_ms, v.course_deg.unwrap_or(0.0), speed));
+                }
                 None
             }
             Err(NmeaError::BadChecksum) | Err(NmeaError::MissingChecksum) => {
@@ -134,10 +137,10 @@ impl Gps {
 
     fn on_gga(&mut self, g: Gga, now_ms: u32, p: &Params) -> Option<GpsEvent> {
         self.last_raw = Some(g);
-        if self.last_utc_ms == Some(g.utc_ms) {
+        if g.utc_ms.is_some() && self.last_utc_ms == g.utc_ms {
             return None; // a repeated sentence is not a new fix
         }
-        self.last_utc_ms = Some(g.utc_ms);
+        self.last_utc_ms = g.utc_ms;
         if g.quality == 0 {
             return self.reject(FixFault::NoFix);
         }
@@ -185,7 +188,7 @@ impl Gps {
         self.jump_candidate = None;
         let fix = Fix {
             time_ms: now_ms,
-            utc_ms: g.utc_ms,
+            utc_ms: g.utc_ms.unwrap_or(0),
             pos: GeoPoint::new(g.lat_deg_e7, g.lon_deg_e7),
             alt_m: g.alt_m,
             course_deg,

@@ -18,8 +18,8 @@ pub enum Sentence {
 /// GGA: position fix with altitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gga {
-    /// UTC time of day, ms.
-    pub utc_ms: u32,
+    /// UTC time of day, ms (None: empty, as before the receiver knows the time).
+    pub utc_ms: Option<u32>,
     pub lat_deg_e7: i32,
     pub lon_deg_e7: i32,
     /// Fix quality (0 = none, 1 = GPS, 2 = DGPS, ...).
@@ -32,7 +32,7 @@ pub struct Gga {
 /// RMC: recommended minimum: validity, speed and course.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rmc {
-    pub utc_ms: u32,
+    pub utc_ms: Option<u32>,
     /// Status 'A' (valid) rather than 'V'.
     pub valid: bool,
     pub lat_deg_e7: i32,
@@ -42,11 +42,11 @@ pub struct Rmc {
     pub course_deg: Option<f32>,
 }
 
-/// VTG: course and speed over ground.
+/// VTG: course and speed over ground (receivers send empty fields without a fix).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Vtg {
     pub course_deg: Option<f32>,
-    pub ground_speed_mps: f32,
+    pub ground_speed_mps: Option<f32>,
 }
 
 /// Why a line was not turned into a sentence.
@@ -205,9 +205,13 @@ impl<'a> Fields<'a> {
         }
     }
 
-    fn time(&mut self) -> Result<u32, NmeaError> {
+    /// A time field; empty is allowed (receivers leave it empty until they know the time).
+    fn time(&mut self) -> Result<Option<u32>, NmeaError> {
         let f = self.next_field();
-        parse_time(f).ok_or_else(|| self.err())
+        if f.is_empty() {
+            return Ok(None);
+        }
+        parse_time(f).map(Some).ok_or_else(|| self.err())
     }
 
     /// Latitude or longitude plus hemisphere, as degE7.
@@ -324,9 +328,9 @@ fn parse_vtg(f: &mut Fields) -> Result<Vtg, NmeaError> {
     f.skip(1); // N
     let kmh = f.optional_number()?;
     let ground_speed_mps = match (knots, kmh) {
-        (Some(k), _) => k * KNOT_MPS,
-        (None, Some(k)) => k / 3.6,
-        (None, None) => return Err(f.err()),
+        (Some(k), _) => Some(k * KNOT_MPS),
+        (None, Some(k)) => Some(k / 3.6),
+        (None, None) => None,
     };
     Ok(Vtg {
         course_deg,
@@ -458,7 +462,7 @@ mod tests {
         let Some(Ok(Sentence::Gga(g))) = s else {
             panic!("{s:?}")
         };
-        assert_eq!(g.utc_ms, (12 * 3600 + 35 * 60 + 19) * 1000);
+        assert_eq!(g.utc_ms, Some((12 * 3600 + 35 * 60 + 19) * 1000));
         // 48° 07.038' = 48.1173°, 11° 31.000' = 11.516666...°
         assert_eq!(g.lat_deg_e7, 481_173_000);
         assert_eq!(g.lon_deg_e7, 115_166_667);
@@ -484,7 +488,17 @@ mod tests {
             panic!("{s:?}")
         };
         assert_eq!(v.course_deg, Some(54.7));
-        assert!((v.ground_speed_mps - 5.5 * 1852.0 / 3600.0).abs() < 1e-4);
+        assert!((v.ground_speed_mps.unwrap() - 5.5 * 1852.0 / 3600.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn vtg_without_a_fix_has_no_course_and_no_speed() {
+        // As a receiver sends it before the first fix (mode N: not valid).
+        let s = feed(&with_checksum("GPVTG,,T,,M,,N,,K,N"));
+        let Some(Ok(Sentence::Vtg(v))) = s else {
+            panic!("{s:?}")
+        };
+        assert_eq!((v.course_deg, v.ground_speed_mps), (None, None));
     }
 
     #[test]
@@ -511,6 +525,21 @@ mod tests {
     fn a_sentence_without_checksum_is_refused() {
         let s = feed("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,\r\n");
         assert_eq!(s, Some(Err(NmeaError::MissingChecksum)));
+    }
+
+    #[test]
+    fn rmc_and_gga_before_the_first_fix_are_empty_but_well_formed() {
+        let s = feed(&with_checksum("GPRMC,,V,,,,,,,,,,N"));
+        let Some(Ok(Sentence::Rmc(r))) = s else {
+            panic!("{s:?}")
+        };
+        assert!(!r.valid);
+        assert_eq!(r.utc_ms, None);
+        let s = feed(&with_checksum("GPGGA,,,,,,0,00,99.99,,,,,,"));
+        let Some(Ok(Sentence::Gga(g))) = s else {
+            panic!("{s:?}")
+        };
+        assert_eq!((g.quality, g.utc_ms), (0, None));
     }
 
     #[test]
