@@ -442,18 +442,23 @@ pub fn wind_format(name: &str) -> Option<WindFormat> {
     })
 }
 
-/// Guesses a wind file's format from its name (the panel's upload).
-pub fn wind_format_for_file(name: &str) -> WindFormat {
+/// Guesses an uploaded wind file's format from its content (Wyoming's column header,
+/// NMEA sentences, the table's `key = value` lines), else from its name; CSV otherwise.
+pub fn wind_format_for_file(name: &str, text: &str) -> WindFormat {
     let lower = name.to_ascii_lowercase();
-    if lower.ends_with(".csv") {
-        WindFormat::Csv
-    } else if lower.ends_with(".nmea") || lower.ends_with(".log") || lower.ends_with(".txt") {
-        WindFormat::Nmea
-    } else if lower.contains("wyoming") || lower.ends_with(".html") || lower.ends_with(".sounding")
-    {
+    let first = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    if text.contains("PRES") && text.contains("HGHT") || lower.contains("wyoming") {
         WindFormat::Wyoming
-    } else {
+    } else if text.contains("$GPGGA") || text.contains("$GNGGA") || lower.ends_with(".nmea") {
+        WindFormat::Nmea
+    } else if first.contains('=') {
         WindFormat::Table
+    } else {
+        WindFormat::Csv
     }
 }
 
@@ -591,6 +596,24 @@ mod tests {
             ..PlanInputs::default()
         });
         assert_eq!(moved.waypoints[last], plain.waypoints[last]);
+    }
+
+    #[test]
+    fn uploaded_wind_files_are_recognised_by_their_content() {
+        let wyoming = "Sounding\n   PRES   HGHT   TEMP\n";
+        assert_eq!(wind_format_for_file("x.txt", wyoming), WindFormat::Wyoming);
+        assert_eq!(
+            wind_format_for_file("flight.txt", "$GPGGA,1,2*00\n"),
+            WindFormat::Nmea
+        );
+        assert_eq!(
+            wind_format_for_file("w.txt", DEFAULT_WIND_TABLE),
+            WindFormat::Table
+        );
+        assert_eq!(
+            wind_format_for_file("w.csv", "alt_m,speed_mps,direction_deg\n0,3,270\n"),
+            WindFormat::Csv
+        );
     }
 
     #[test]

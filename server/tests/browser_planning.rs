@@ -277,5 +277,28 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     );
     assert_eq!(mc["runs"], "50", "{}", mc["text"]);
     assert_eq!(mc["points"], 50);
+
+    // Uploading a sounding (a real Wyoming TEXT:LIST file) makes it the wind source.
+    let wind_d = "return { format: document.getElementById('wind-format').value, \
+        d: [...document.querySelectorAll('#wind-chart path.forecast')].map(p => p.getAttribute('d')) };";
+    let before = browser.js(wind_d).await;
+    let sounding = std::env::var_os("HOMEWARD_SHARED_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| support::repo_root().join("../shared/data"))
+        .join("wind/wyoming_textlist_03808_Camborne_2012-06-22_12Z.txt");
+    browser
+        .client
+        .find(Locator::Id("wind-file"))
+        .await
+        .unwrap()
+        .send_keys(&sounding.canonicalize().unwrap().to_string_lossy())
+        .await
+        .unwrap();
+    let after = wait_for(Duration::from_secs(10), "the sounding as wind source", || async {
+        let v = browser.js(wind_d).await;
+        (v["format"] == "wyoming").then_some(v)
+    })
+    .await;
+    assert_ne!(after["d"], before["d"], "the wind chart shows the sounding");
     browser.close().await;
 }

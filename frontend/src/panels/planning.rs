@@ -142,15 +142,18 @@ fn wind_source(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
             let Some(file) = input.files().and_then(|f| f.get(0)) else {
                 return;
             };
-            let format = plan::wind_format_for_file(&file.name());
+            let name = file.name();
             let d = d.clone();
             wasm_bindgen_futures::spawn_local(async move {
                 let text = wasm_bindgen_futures::JsFuture::from(file.text()).await;
                 match text.ok().and_then(|t| t.as_string()) {
-                    Some(t) => d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
-                        i.wind_format = format;
-                        i.wind_text = t.clone();
-                    }))),
+                    Some(t) => {
+                        let format = plan::wind_format_for_file(&name, &t);
+                        d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                            i.wind_format = format;
+                            i.wind_text = t.clone();
+                        })))
+                    }
                     None => d.dispatch(Action::Notice("cannot read the wind file".into())),
                 }
             });
