@@ -399,3 +399,59 @@ fn a_burst_fires_the_cut_down_and_the_parafoil_deploys_at_the_deployment_altitud
         );
     }
 }
+
+/// Seconds of the day of an NMEA "HHMMSS.ss" time field.
+fn nmea_day_s(field: &str) -> u32 {
+    let hms: u32 = field
+        .split('.')
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    hms / 10000 * 3600 + hms / 100 % 100 * 60 + hms % 100
+}
+
+#[test]
+fn the_recorded_burst_of_a_real_balloon_flight_fires_the_cut_down_relay() {
+    // EOSS-322-22 (../shared/data/flights): the minute before and 40 s after its burst at
+    // 28 076 m, replayed at the recorded 1 Hz into USART1 with default parameters.
+    let data = std::env::var_os("HOMEWARD_SHARED_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo_root().join("../shared/data"));
+    let path = data.join("flights/EOSS-322-22.nmea");
+    let nmea = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let gga_alt = |l: &str| l.split(',').nth(9).and_then(|a| a.parse::<f64>().ok());
+    let (t_burst, _) = nmea
+        .lines()
+        .filter(|l| l.starts_with("$GPGGA"))
+        .filter_map(|l| Some((nmea_day_s(l.split(',').nth(1)?), gga_alt(l)?)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a peak");
+    let t0 = t_burst - 60;
+    let mut feed = String::new();
+    for l in nmea.lines() {
+        let t = nmea_day_s(l.split(',').nth(1).unwrap_or("0"));
+        if (t0..t_burst + 40).contains(&t) {
+            feed.push_str(&format!("{} {l}\n", (t - t0) * 1000 + 100));
+        }
+    }
+    for chip in CHIPS {
+        let dir = scratch(&format!("eoss-burst-{chip}"));
+        let gps = write_file(&dir, "gps.txt", feed.as_bytes());
+        let stdout = run_harness(chip, 101.0, &["--gps", &gps]);
+        let rises: Vec<f64> = pin_edges(&stdout, "cutdown")
+            .iter()
+            .filter(|e| e.1 == 1)
+            .map(|e| e.0)
+            .collect();
+        assert_eq!(rises.len(), 1, "{chip}: {rises:?}");
+        let after_burst_s = rises[0] - 60.0;
+        assert!(
+            (5.0..13.0).contains(&after_burst_s),
+            "{chip}: relay {after_burst_s:.1} s after the recorded burst"
+        );
+        assert!(
+            pin_edges(&stdout, "deploy").iter().all(|e| e.1 == 0),
+            "{chip}: deployed at altitude"
+        );
+    }
+}
