@@ -9,7 +9,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use futures_util::StreamExt;
-use homeward_wire::{ApiError, Fix, LiveMessage, ReplayState, Track};
+use homeward_wire::{ApiError, Fix, ImportSummary, LiveMessage, ReplayState, Track};
 use quick_xml::events::Event;
 use support::Server;
 
@@ -437,4 +437,41 @@ async fn replay_control_refuses_bad_speeds_and_requests_without_the_token() {
         .await
         .unwrap();
     assert_eq!(r.status(), 401);
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn an_uploaded_log_becomes_a_flight_and_needs_the_token() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(dir.path(), &[]);
+    let log = std::fs::read(eoss_340()).unwrap();
+    let url = server.url("/api/imports?name=EOSS%20340");
+    let client = reqwest::Client::new();
+    let r = client.post(&url).body(log.clone()).send().await.unwrap();
+    assert_eq!(r.status(), 401);
+
+    let r = client
+        .post(&url)
+        .bearer_auth(token(&server))
+        .body(log)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
+    let s: ImportSummary = r.json().await.unwrap();
+    assert_eq!(
+        (s.kind.as_str(), s.records, s.fixes),
+        ("nmea", 14_980, 7_490)
+    );
+    assert_eq!(track(&server, s.flight_id, "tracker").await.len(), 7_490);
+
+    let r = client
+        .post(server.url("/api/imports?format=csv"))
+        .bearer_auth(token(&server))
+        .body("time_utc,time_ms\n")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 400);
+    let e: ApiError = r.json().await.unwrap();
+    assert!(e.message.contains("line 1"), "{}", e.message);
 }

@@ -3,6 +3,7 @@
 mod error;
 mod exports;
 mod flights;
+mod imports;
 mod live;
 mod mission;
 mod openapi;
@@ -45,6 +46,7 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
     let api = flights::router()
         .merge(live::router())
         .merge(exports::router())
+        .merge(imports::router())
         .merge(mission::router())
         .merge(replay::router())
         .merge(openapi::router())

@@ -119,6 +119,21 @@ pub fn document() -> Value {
             "/api/flights/{id}/export.kml": export_path("kml", "application/vnd.google-earth.kml+xml", "KML 2.2"),
             "/api/flights/{id}/export.csv": export_path("csv", "text/csv", "CSV (time_utc,time_ms,source,lat_deg,lon_deg,alt_m,course_deg,speed_mps)"),
             "/api/flights/{id}/export.geojson": export_path("geojson", "application/geo+json", "GeoJSON (a LineString and a Point per fix)"),
+            "/api/imports": {
+                "post": {"summary": "Import a recorded flight (raw NMEA log, MAVLink tlog, our CSV or GeoJSON export) as a new flight",
+                         "description": "The file is the request body. Every line or record is stored raw, dated by its own time; \
+                            nothing is stored unless the whole file is good.",
+                         "tags": ["flights"], "security": token(),
+                         "parameters": [
+                            {"name": "name", "in": "query", "schema": {"type": "string"}, "description": "Name of the new flight"},
+                            {"name": "format", "in": "query",
+                             "schema": {"type": "string", "enum": ["nmea", "tlog", "csv", "geojson"]},
+                             "description": "How to read the file; told from its content when absent"}],
+                         "requestBody": {"required": true, "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}},
+                         "responses": {"201": ok("What was stored", "ImportSummary"),
+                                       "400": error("Bad file (the message names the line or record) or unknown format"),
+                                       "401": error("Missing or wrong token")}}
+            },
             "/api/flights/{id}/replay": {
                 "post": {"summary": "Play, pause, seek or stop the replay of a stored flight on the live stream",
                          "description": "One replay per flight. The flight's raw records are decoded again and pushed over /api/live \
@@ -251,6 +266,10 @@ fn schemas() -> Value {
         "ReplayState": {"type": "object", "required": ["flight_id", "playing", "speed", "position_ms", "duration_ms"],
                         "properties": {"flight_id": int, "playing": {"type": "boolean"}, "speed": num,
                                        "position_ms": int, "duration_ms": int}},
+        "ImportSummary": {"type": "object", "required": ["flight_id", "kind", "records", "fixes"],
+                          "properties": {"flight_id": int, "kind": {"type": "string", "enum": ["nmea", "tlog", "csv", "geojson"]},
+                                         "records": int, "fixes": int, "first_ms": {"type": ["integer", "null"]},
+                                         "last_ms": {"type": ["integer", "null"]}}},
         "NewToken": {"type": "object", "required": ["token"], "properties": {"token": text}}
     })
 }

@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+use homeward_wire::ImportSummary;
+
 mod exports;
 mod nmea;
 mod tlog;
@@ -20,13 +22,30 @@ use crate::store::{now_ms, Ingested, NewFlight, Observation, Store};
 const BATCH: usize = 2000;
 
 /// What kind of file an import reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     Nmea,
     Tlog,
     Csv,
     GeoJson,
+}
+
+impl Kind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Nmea => "nmea",
+            Kind::Tlog => "tlog",
+            Kind::Csv => "csv",
+            Kind::GeoJson => "geojson",
+        }
+    }
+
+    /// The kind named `word` (as [`Kind::as_str`] spells it).
+    pub fn from_word(word: &str) -> Option<Kind> {
+        [Kind::Nmea, Kind::Tlog, Kind::Csv, Kind::GeoJson]
+            .into_iter()
+            .find(|k| k.as_str() == word)
+    }
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -50,17 +69,6 @@ pub enum ImportError {
 pub struct LinkRecords {
     pub link: String,
     pub records: Vec<Ingested>,
-}
-
-/// What an import put in the store.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Summary {
-    pub flight_id: i64,
-    pub kind: Kind,
-    pub records: usize,
-    pub fixes: usize,
-    pub first_ms: Option<i64>,
-    pub last_ms: Option<i64>,
 }
 
 /// Picks the reader by extension, then by content for files without a telling one.
@@ -136,7 +144,7 @@ pub async fn store_flight(
     name: String,
     kind: Kind,
     links: Vec<LinkRecords>,
-) -> anyhow::Result<Summary> {
+) -> anyhow::Result<ImportSummary> {
     let first_fix = links
         .iter()
         .flat_map(|l| &l.records)
@@ -155,9 +163,9 @@ pub async fn store_flight(
             now_ms(),
         )
         .await?;
-    let mut summary = Summary {
+    let mut summary = ImportSummary {
         flight_id,
-        kind,
+        kind: kind.as_str().into(),
         records: 0,
         fixes: 0,
         first_ms: None,
@@ -179,9 +187,9 @@ pub async fn store_flight(
         let mut records = records.into_iter().peekable();
         while records.peek().is_some() {
             let batch: Vec<Ingested> = records.by_ref().take(BATCH).collect();
-            summary.records += batch.len();
+            summary.records += batch.len() as u64;
             let stored = store.ingest(flight_id, &link, batch).await?;
-            summary.fixes += stored.fixes.len();
+            summary.fixes += stored.fixes.len() as u64;
         }
     }
     Ok(summary)

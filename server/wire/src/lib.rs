@@ -7,11 +7,13 @@
 //! here as `serde_json::Value` so that the planner's GeoJSON passes through unchanged.
 
 mod flights;
+mod import;
 mod live;
 mod mission;
 mod replay;
 
 pub use flights::*;
+pub use import::*;
 pub use live::*;
 pub use mission::*;
 pub use replay::*;
