@@ -65,7 +65,11 @@ async fn console_uploads_the_planned_mission_and_shows_the_read_back() {
         .click()
         .await
         .unwrap();
-    browser.client.send_alert_text(&token(&server)).await.unwrap();
+    browser
+        .client
+        .send_alert_text(&token(&server))
+        .await
+        .unwrap();
     browser.client.accept_alert().await.unwrap();
     let done = wait_for(Duration::from_secs(30), "the upload result", || async {
         let v = browser.js(RESULT).await;
@@ -75,7 +79,11 @@ async fn console_uploads_the_planned_mission_and_shows_the_read_back() {
     assert_eq!(done["ok"], "true", "upload failed: {}", done["text"]);
     assert_eq!(done["rows"].as_u64(), Some(planned));
     assert_eq!(done["sent"].as_u64(), Some(planned), "every item sent");
-    assert_eq!(done["matches"].as_u64(), Some(planned), "every item read back");
+    assert_eq!(
+        done["matches"].as_u64(),
+        Some(planned),
+        "every item read back"
+    );
     let shot = browser.screenshot("console-mission.png").await;
     println!("console: screenshot {}", shot.display());
 
@@ -94,7 +102,11 @@ async fn console_uploads_the_planned_mission_and_shows_the_read_back() {
         (v["uploads"] == "2").then_some(v)
     })
     .await;
-    assert_eq!(again["ok"], "true", "second upload failed: {}", again["text"]);
+    assert_eq!(
+        again["ok"], "true",
+        "second upload failed: {}",
+        again["text"]
+    );
     assert_eq!(again["matches"].as_u64(), Some(planned));
     browser.close().await;
 }

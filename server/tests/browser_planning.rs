@@ -88,7 +88,14 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     let shot = browser.screenshot("console-plan.png").await;
     println!("console: screenshot {}", shot.display());
     // Zoomed in on the guided descent for the drags.
-    browser.client.find(Locator::Id("fit-descent")).await.unwrap().click().await.unwrap();
+    browser
+        .client
+        .find(Locator::Id("fit-descent"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
     tokio::time::sleep(Duration::from_millis(600)).await;
     let shot = browser.screenshot("console-descent.png").await;
     println!("console: screenshot {}", shot.display());
@@ -260,14 +267,18 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         .click()
         .await
         .unwrap();
-    let mc = wait_for(Duration::from_secs(60), "the Monte Carlo scatter", || async {
-        let v = browser
-            .js("const m = document.getElementById('mc-summary'); \
+    let mc = wait_for(
+        Duration::from_secs(60),
+        "the Monte Carlo scatter",
+        || async {
+            let v = browser
+                .js("const m = document.getElementById('mc-summary'); \
                  return { runs: m ? m.dataset.runs : null, text: m ? m.textContent : '', \
                           points: document.querySelectorAll('path.hw-scatter').length };")
-            .await;
-        v["runs"].is_string().then_some(v)
-    })
+                .await;
+            v["runs"].is_string().then_some(v)
+        },
+    )
     .await;
     println!(
         "console: in-browser Monte Carlo of {} descents in {} ms: {}",
@@ -294,10 +305,14 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         .send_keys(&sounding.canonicalize().unwrap().to_string_lossy())
         .await
         .unwrap();
-    let after = wait_for(Duration::from_secs(10), "the sounding as wind source", || async {
-        let v = browser.js(wind_d).await;
-        (v["format"] == "wyoming").then_some(v)
-    })
+    let after = wait_for(
+        Duration::from_secs(10),
+        "the sounding as wind source",
+        || async {
+            let v = browser.js(wind_d).await;
+            (v["format"] == "wyoming").then_some(v)
+        },
+    )
     .await;
     assert_ne!(after["d"], before["d"], "the wind chart shows the sounding");
     browser.close().await;

@@ -28,7 +28,10 @@ fn start(bind: &str, data_dir: &Path, tracker: &str) -> Child {
         .expect("cannot start the homeward binary");
     let mut lines = BufReader::new(child.stdout.take().expect("piped stdout")).lines();
     loop {
-        let line = lines.next().expect("homeward exited before listening").unwrap();
+        let line = lines
+            .next()
+            .expect("homeward exited before listening")
+            .unwrap();
         if line.starts_with("homeward: console at ") {
             break;
         }
@@ -46,7 +49,15 @@ const STATE: &str = "const s = document.getElementById('status'); \
 /// The test track zigzags so that Leaflet keeps every point of the polyline.
 fn write_fix(tracker: &mut FakeSerial, i: usize) {
     let lat = 39.6 + 0.002 * (i % 2) as f64;
-    tracker.write(epoch(&format!("1000{i:02}"), lat, -104.0 + 0.004 * i as f64, 1600.0).as_bytes());
+    tracker.write(
+        epoch(
+            &format!("1000{i:02}"),
+            lat,
+            -104.0 + 0.004 * i as f64,
+            1600.0,
+        )
+        .as_bytes(),
+    );
 }
 
 #[tokio::test(flavor = "multi_thread")]
@@ -61,7 +72,11 @@ async fn fixes_stored_while_the_console_was_disconnected_are_filled_in() {
     let mut tracker = FakeSerial::new();
     let mut server = start(&bind, dir.path(), &tracker.path);
     let browser = Browser::start().await;
-    browser.client.goto(&format!("http://{bind}/")).await.unwrap();
+    browser
+        .client
+        .goto(&format!("http://{bind}/"))
+        .await
+        .unwrap();
     wait_for(Duration::from_secs(20), "the live link", || async {
         (browser.js(STATE).await["live"] == true).then_some(())
     })
@@ -76,9 +91,11 @@ async fn fixes_stored_while_the_console_was_disconnected_are_filled_in() {
 
     server.kill().unwrap();
     server.wait().unwrap();
-    wait_for(Duration::from_secs(10), "the console noticing the link is down", || async {
-        (browser.js(STATE).await["live"] == false).then_some(())
-    })
+    wait_for(
+        Duration::from_secs(10),
+        "the console noticing the link is down",
+        || async { (browser.js(STATE).await["live"] == false).then_some(()) },
+    )
     .await;
 
     // Back on the same port and store; five more fixes are stored at once, before the
@@ -88,10 +105,14 @@ async fn fixes_stored_while_the_console_was_disconnected_are_filled_in() {
     for i in 3..8 {
         write_fix(&mut tracker2, i);
     }
-    let v = wait_for(Duration::from_secs(15), "all 8 fixes after reconnecting", || async {
-        let v = browser.js(STATE).await;
-        (v["live"] == true && v["fixes"] == 8).then_some(v)
-    })
+    let v = wait_for(
+        Duration::from_secs(15),
+        "all 8 fixes after reconnecting",
+        || async {
+            let v = browser.js(STATE).await;
+            (v["live"] == true && v["fixes"] == 8).then_some(v)
+        },
+    )
     .await;
     assert_eq!(v["segments"], 7, "the drawn track joins all 8 fixes");
     browser.close().await;

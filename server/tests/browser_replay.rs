@@ -71,20 +71,26 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
     );
     assert!(loaded["drawn"].as_u64().unwrap() <= 4000);
     // Launch, burst and landing marked on the seek bar.
-    let marks = wait_for(Duration::from_secs(5), "phase marks on the seek bar", || async {
-        let m = browser
-            .js("return [...document.querySelectorAll('.seek-mark')].map(m => m.className);")
-            .await;
-        (m.as_array().is_some_and(|a| a.len() >= 3)).then_some(m)
-    })
+    let marks = wait_for(
+        Duration::from_secs(5),
+        "phase marks on the seek bar",
+        || async {
+            let m = browser
+                .js("return [...document.querySelectorAll('.seek-mark')].map(m => m.className);")
+                .await;
+            (m.as_array().is_some_and(|a| a.len() >= 3)).then_some(m)
+        },
+    )
     .await;
     for kind in ["launch", "burst", "landing"] {
         assert!(marks.to_string().contains(kind), "{kind} mark in {marks}");
     }
     // Every export link answers with a file.
     let exports = browser
-        .js("return Promise.all([...document.querySelectorAll('a.export')].map(a => \
-               fetch(a.href).then(r => [a.textContent, r.status]))).then(x => x);")
+        .js(
+            "return Promise.all([...document.querySelectorAll('a.export')].map(a => \
+               fetch(a.href).then(r => [a.textContent, r.status]))).then(x => x);",
+        )
         .await;
     assert_eq!(
         exports,
