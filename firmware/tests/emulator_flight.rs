@@ -108,13 +108,19 @@ fn quick_descent(secs_in_control: u32) -> Track {
         .fly(3 + secs_in_control, -5.0, 0.0, 8.0)
 }
 
+/// Index of the first sample under canopy (below 480 m after the peak).
+fn canopy_start(track: &Track) -> usize {
+    let peak = (0..track.samples.len())
+        .max_by(|&a, &b| track.samples[a].alt_m.total_cmp(&track.samples[b].alt_m))
+        .expect("samples");
+    (peak..track.samples.len())
+        .find(|&i| track.samples[i].alt_m < 480.0)
+        .expect("under canopy")
+}
+
 /// Home `bearing_deg` off the nose, 3 km from where the control phase starts.
 fn home_at_bearing(track: &Track, bearing_deg: f64) -> Waypoint {
-    let start = track
-        .samples
-        .iter()
-        .find(|s| s.alt_m < 480.0)
-        .expect("under canopy");
+    let start = &track.samples[canopy_start(track)];
     let b = bearing_deg.to_radians();
     let (lat, lon) = offset(
         start.lat_deg,
@@ -453,5 +459,78 @@ fn the_recorded_burst_of_a_real_balloon_flight_fires_the_cut_down_relay() {
             pin_edges(&stdout, "deploy").iter().all(|e| e.1 == 0),
             "{chip}: deployed at altitude"
         );
+    }
+}
+
+#[test]
+fn passing_a_waypoint_sequences_to_the_next_and_steers_for_it() {
+    // Gliding north: waypoint 0 lies on the track 4 s into CONTROL, waypoint 1 (the target)
+    // 3 km east of it. Before wp0 the nose points at it (trim); after, a right turn.
+    let track = quick_descent(10);
+    let control = canopy_start(&track) + 4;
+    let s0 = track.samples[control + 4];
+    let wp0 = Waypoint {
+        pos: GeoPoint::from_deg(s0.lat_deg, s0.lon_deg),
+        alt_m: 0.0,
+    };
+    let (lat1, lon1) = offset(s0.lat_deg, s0.lon_deg, 0.0, 3000.0);
+    let wp1 = Waypoint {
+        pos: GeoPoint::from_deg(lat1, lon1),
+        alt_m: 0.0,
+    };
+    let image = eeprom_image(&quick_flight_params(), None, &[wp0, wp1]);
+    // The first fix inside the 15.24 m capture radius (flat-Earth distance, ample at 15 m).
+    let t_capture = track
+        .samples
+        .iter()
+        .find(|s| {
+            let dn = (s.lat_deg - s0.lat_deg) * support::nmea::M_PER_DEG;
+            let de =
+                (s.lon_deg - s0.lon_deg) * support::nmea::M_PER_DEG * s0.lat_deg.to_radians().cos();
+            dn.hypot(de) <= 15.24
+        })
+        .expect("passes wp0")
+        .t_s;
+    for chip in CHIPS {
+        let run = fly(
+            chip,
+            "sequence",
+            &track,
+            Some(&image.0),
+            track.now().t_s + 0.5,
+        );
+        let reached: Vec<&Decoded> = run
+            .msgs
+            .iter()
+            .filter(|m| m.kind == "MISSION_ITEM_REACHED")
+            .collect();
+        assert_eq!(reached.len(), 1, "{chip}");
+        assert_eq!(reached[0].fields["seq"], 0, "{chip}");
+        let t_reached = reached[0].t_us / 1e6;
+        assert!(
+            (t_capture..t_capture + 1.0).contains(&t_reached),
+            "{chip}: reached at {t_reached:.2} s"
+        );
+        let current = run
+            .msgs
+            .iter()
+            .rev()
+            .find(|m| m.kind == "MISSION_CURRENT")
+            .expect("MISSION_CURRENT");
+        assert_eq!(
+            (
+                current.fields["seq"].as_u64(),
+                current.fields["total"].as_u64()
+            ),
+            (Some(1), Some(2)),
+            "{chip}"
+        );
+        let before = pwm_at(&run.stdout, t_capture - 0.2);
+        let after = pwm_at(&run.stdout, track.now().t_s);
+        assert!(
+            (before - 1500).abs() <= 3,
+            "{chip}: heading for wp0 gave {before} µs"
+        );
+        assert_eq!(after, 2000, "{chip}: wp1 is 90° right: full right turn");
     }
 }
