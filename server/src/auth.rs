@@ -78,7 +78,10 @@ fn write_new(path: &Path) -> anyhow::Result<String> {
 
 /// Middleware: mutating requests must carry the token.
 pub async fn require_token(State(token): State<Token>, req: Request, next: Next) -> Response {
-    let mutating = !matches!(*req.method(), Method::GET | Method::HEAD | Method::OPTIONS);
+    // A prediction computes and stores nothing: it is a read-only view that needs a body.
+    let read_only = matches!(*req.method(), Method::GET | Method::HEAD | Method::OPTIONS)
+        || (req.method() == Method::POST && req.uri().path().ends_with("/predict"));
+    let mutating = !read_only;
     if mutating {
         let given = req
             .headers()

@@ -29,6 +29,7 @@ pub struct FileConfig {
     pub static_dir: Option<PathBuf>,
     pub tile_url: Option<String>,
     pub tile_attribution: Option<String>,
+    pub wind: Option<PathBuf>,
 }
 
 impl FileConfig {
@@ -51,6 +52,8 @@ pub struct ServeConfig {
     pub static_dir: PathBuf,
     pub tile_url: Option<String>,
     pub tile_attribution: Option<String>,
+    /// GFS GRIB2 dataset for predictions.
+    pub wind: Option<PathBuf>,
     /// Simulated seconds per real second of the demo flight (used when no device is given).
     pub demo_speed: f64,
 }
@@ -92,6 +95,7 @@ pub fn resolve(
         static_dir: static_dir.or(file.static_dir).unwrap_or(default_static_dir),
         tile_url: tile_url.or(file.tile_url),
         tile_attribution: file.tile_attribution,
+        wind: file.wind,
         demo_speed: DEFAULT_DEMO_SPEED,
     })
 }

@@ -16,3 +16,4 @@ pub mod replay;
 pub mod serve;
 pub mod store;
 pub mod vehicle;
+pub mod wind;

@@ -45,6 +45,9 @@ struct ServeArgs {
     /// Leaflet tile URL template, e.g. https://tile.example.org/{z}/{x}/{y}.png.
     #[arg(long, env = "HOMEWARD_TILE_URL")]
     tile_url: Option<String>,
+    /// GFS GRIB2 file with the winds for predictions (HGT, UGRD, VGRD on isobaric levels).
+    #[arg(long, env = "HOMEWARD_WIND")]
+    wind: Option<PathBuf>,
     /// Simulated seconds per real second for the demo flight (when no device is given).
     #[arg(long, env = "HOMEWARD_DEMO_SPEED", default_value_t = homeward_server::config::DEFAULT_DEMO_SPEED)]
     demo_speed: f64,
@@ -80,6 +83,7 @@ fn main() -> anyhow::Result<()> {
     )?;
     let cfg = config::ServeConfig {
         demo_speed: a.demo_speed,
+        wind: a.wind.or(cfg.wind.clone()),
         ..cfg
     };
     anyhow::ensure!(

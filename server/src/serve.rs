@@ -28,6 +28,14 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
             cfg.data_dir.join(crate::auth::TOKEN_FILE).display()
         );
     }
+    let wind = match &cfg.wind {
+        Some(path) => {
+            let ds = crate::wind::Dataset::load(path)?;
+            info!(dataset = %ds.run_iso(), path = %path.display(), "wind dataset loaded");
+            Some(ds)
+        }
+        None => None,
+    };
     let hub = Hub::new();
     let ctx = LinkContext {
         store: store.clone(),
@@ -93,6 +101,7 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         uplink,
         latest_status: ctx.latest_status.clone(),
         mission_lock: Default::default(),
+        wind,
         console: ConsoleConfig {
             tile_url: cfg.tile_url.clone(),
             offline_tiles: false,

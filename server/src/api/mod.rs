@@ -7,8 +7,10 @@ mod imports;
 mod live;
 mod mission;
 mod openapi;
+mod plan;
 mod replay;
 mod system;
+mod tawhiri;
 
 use std::path::Path;
 
@@ -39,6 +41,8 @@ pub struct AppState {
     /// One mission conversation at a time on the autopilot link.
     pub mission_lock: std::sync::Arc<tokio::sync::Mutex<()>>,
     pub console: ConsoleConfig,
+    /// The forecast dataset (`--wind`), when one was loaded.
+    pub wind: Option<crate::wind::Dataset>,
 }
 
 pub fn router(state: AppState, static_dir: &Path) -> Router {
@@ -48,6 +52,8 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
         .merge(exports::router())
         .merge(imports::router())
         .merge(mission::router())
+        .merge(plan::router())
+        .merge(tawhiri::router())
         .merge(replay::router())
         .merge(openapi::router())
         .merge(system::router())

@@ -6,6 +6,7 @@ mod events;
 mod flights;
 mod ingest;
 mod missions;
+mod plans;
 
 use std::path::Path;
 use std::str::FromStr;

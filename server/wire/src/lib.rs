@@ -10,12 +10,14 @@ mod flights;
 mod import;
 mod live;
 mod mission;
+mod plan;
 mod replay;
 
 pub use flights::*;
 pub use import::*;
 pub use live::*;
 pub use mission::*;
+pub use plan::*;
 pub use replay::*;
 
 use serde::{Deserialize, Serialize};
