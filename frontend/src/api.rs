@@ -106,6 +106,17 @@ pub async fn mission(
     post(&format!("/api/flights/{flight_id}/mission"), request, token).await
 }
 
+/// The server's plan of a scenario (the reference for the browser's), as GeoJSON.
+/// Body: `{scenario_toml, wind_file}` (homeward-wire's `PlanRequest`).
+pub async fn plan(
+    scenario_toml: String,
+    wind_file: String,
+    token: &str,
+) -> Result<serde_json::Value, ApiFailure> {
+    let body = serde_json::json!({ "scenario_toml": scenario_toml, "wind_file": wind_file });
+    post("/api/plan", &body, token).await
+}
+
 /// Link of an export file.
 pub fn export_url(flight_id: i64, format: &str) -> String {
     format!("/api/flights/{flight_id}/export.{format}")

@@ -84,6 +84,8 @@ pub struct Ui {
     pub now_ms: i64,
     /// The last in-browser Monte Carlo: (runs, CEP50 m) or what went wrong.
     pub monte_carlo: Option<Result<(usize, f64), String>>,
+    /// The last comparison with the server's plan.
+    pub server_check: Option<Result<crate::server_check::ServerCheck, String>>,
 }
 
 impl Default for Ui {
@@ -127,6 +129,7 @@ impl Default for Ui {
             notice: String::new(),
             now_ms: 0,
             monte_carlo: None,
+            server_check: None,
         }
     }
 }
@@ -168,6 +171,7 @@ pub enum Action {
     Notice(String),
     Tick(i64),
     MonteCarlo(Result<(usize, f64), String>),
+    ServerCheck(Result<crate::server_check::ServerCheck, String>),
 }
 
 impl Reducible for Ui {
@@ -302,6 +306,7 @@ impl Reducible for Ui {
             Action::Notice(n) => s.notice = n,
             Action::Tick(t) => s.now_ms = t,
             Action::MonteCarlo(r) => s.monte_carlo = Some(r),
+            Action::ServerCheck(r) => s.server_check = Some(r),
         }
         Rc::new(s)
     }
@@ -624,6 +629,23 @@ pub fn replay(
                 dispatch.dispatch(Action::Notice(format!("replay: {m}")));
             }
         }
+    });
+}
+
+/// Asks the server to plan the same scenario and compares its answer with the browser's.
+pub fn check_with_server(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let (toml, wind) = (ui.inputs.scenario_toml(), ui.inputs.wind_text.clone());
+    let (view, dispatch) = (ui.plan.clone(), dispatch.clone());
+    wasm_bindgen_futures::spawn_local(async move {
+        let r = match api::plan(toml, wind, &token).await {
+            Ok(geojson) => crate::server_check::compare(&view, &geojson)
+                .ok_or_else(|| "the server's plan has no deployment or mission".to_string()),
+            Err(e) => Err(failed(e, &dispatch)),
+        };
+        dispatch.dispatch(Action::ServerCheck(r));
     });
 }
 

@@ -12,6 +12,7 @@ mod montecarlo;
 mod panels;
 mod plan;
 mod replay_marks;
+mod server_check;
 mod session;
 mod telemetry;
 mod tiles;

@@ -7,7 +7,7 @@ use homeward_planner::predict::balloon::Gas;
 use homeward_planner::scenario::WindFormat;
 use yew::prelude::*;
 
-use crate::app::{Action, ClickMode, Ui};
+use crate::app::{check_with_server, Action, ClickMode, Ui};
 use crate::plan::{self, PlanInputs};
 use crate::units::{self, Units, MPS_PER_MPH, M_PER_FT};
 
@@ -193,6 +193,22 @@ fn click_mode(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     }
 }
 
+fn server_check(ui: &Ui) -> Html {
+    match &ui.server_check {
+        None => html! {},
+        Some(Ok(c)) => html! {
+            <div id="server-check" data-agrees={c.agrees().to_string()} class={if c.agrees() { "" } else { "error" }}>
+                { format!("server plan: {} mission items (browser {}), deployment differs by {}, waypoints by up to {}",
+                    c.server_items, c.browser_items, units::distance(c.deploy_diff_m, ui.units),
+                    units::distance(c.max_offset_m, ui.units)) }
+            </div>
+        },
+        Some(Err(e)) => {
+            html! { <div id="server-check" data-agrees="false" class="error">{ format!("server plan: {e}") }</div> }
+        }
+    }
+}
+
 fn monte_carlo(ui: &Ui) -> Html {
     match &ui.monte_carlo {
         None => html! {},
@@ -307,7 +323,10 @@ pub fn view(
             <button id="fit-plan" onclick={fit_plan.clone()}>{"Whole flight"}</button>
             <button id="fit-descent" onclick={fit_descent.clone()}>{"Guided descent"}</button>
             <button id="run-monte-carlo" onclick={run_monte_carlo.clone()}>{"Monte Carlo landings"}</button>
+            <button id="check-server" onclick={ { let (ui, d) = (ui.clone(), dispatch.clone()); move |_| check_with_server(&ui, &d) } }>
+                {"Check with the server"}</button>
             { monte_carlo(ui) }
+            { server_check(ui) }
             { summary(ui) }
             <fieldset><legend>{"Launch"}</legend>
                 { f("launch-lat", "Latitude", i.launch_lat_deg, Kind::Deg, |i, v| i.launch_lat_deg = v) }
