@@ -204,10 +204,7 @@ impl PhaseMachine {
             Phase::FreeFall => (fix.alt_m <= p.get(Param::DeployAltM))
                 .then(|| self.go(Phase::Deploy, Reason::DeployAltitude, now))?,
             Phase::Deploy => {
-                if still {
-                    self.go(Phase::Landed, Reason::Stationary, now)
-                } else if now.wrapping_sub(self.entered_ms) as f32
-                    >= p.get(Param::DeploySettleS) * 1000.0
+                if now.wrapping_sub(self.entered_ms) as f32 >= p.get(Param::DeploySettleS) * 1000.0
                 {
                     self.go(Phase::Control, Reason::CanopyOpen, now)
                 } else {
@@ -215,9 +212,7 @@ impl PhaseMachine {
                 }
             }
             Phase::Control => {
-                if still {
-                    self.go(Phase::Landed, Reason::Stationary, now)
-                } else if fix.alt_m < final_alt_m {
+                if fix.alt_m < final_alt_m {
                     self.go(Phase::Final, Reason::FinalHeight, now)
                 } else if nav.in_target_capture {
                     self.go(Phase::Spiral, Reason::Captured, now)
@@ -226,9 +221,7 @@ impl PhaseMachine {
                 }
             }
             Phase::Spiral => {
-                if still {
-                    self.go(Phase::Landed, Reason::Stationary, now)
-                } else if fix.alt_m < final_alt_m {
+                if fix.alt_m < final_alt_m {
                     self.go(Phase::Final, Reason::FinalHeight, now)
                 } else if !nav.on_target
                     || nav.distance_m > SPIRAL_EXIT_FACTOR * p.get(Param::CaptureM)
@@ -238,6 +231,7 @@ impl PhaseMachine {
                     None
                 }
             }
+            // Only this close to the ground: a thermal can hold a parafoil level higher up.
             Phase::Final => still.then(|| self.go(Phase::Landed, Reason::Stationary, now))?,
             Phase::Landed => None,
         }
@@ -407,6 +401,20 @@ mod tests {
         let t = m.on_fix(&fix(11, GROUND, 0.0), &far(), GROUND, &p).unwrap();
         assert_eq!((t.to, t.reason), (Phase::Landed, Reason::Stationary));
         assert_eq!(m.steer_command(true), SteerCommand::Neutral);
+    }
+
+    #[test]
+    fn level_flight_in_a_thermal_above_the_final_height_is_not_a_landing() {
+        let p = Params::defaults();
+        let mut m = machine_in(Phase::Control);
+        for k in 0..30 {
+            assert_eq!(
+                m.on_fix(&fix(k, 2000.0, 0.0), &far(), GROUND, &p),
+                None,
+                "{k}"
+            );
+        }
+        assert_eq!(m.phase(), Phase::Control);
     }
 
     #[test]
