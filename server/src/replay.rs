@@ -307,7 +307,11 @@ async fn play(player: Arc<Player>, records: Vec<Record>, hub: Hub) {
         tokio::select! {
             _ = tokio::time::sleep_until(wall(records[next].position_ms)) => {
                 let now_position = p0 + (t0.elapsed().as_secs_f64() * 1000.0 * speed) as i64;
+                // The record slept for is due (whatever the rounding of `now_position`), and so
+                // is every later one the clock has passed.
                 let mut batch = Batch::default();
+                batch.add(&mut decoders, &records[next]);
+                next += 1;
                 while next < records.len() && records[next].position_ms <= now_position {
                     batch.add(&mut decoders, &records[next]);
                     next += 1;
