@@ -11,6 +11,7 @@ pub mod export;
 pub mod import;
 pub mod links;
 pub mod live;
+pub mod live_planning;
 pub mod mission;
 pub mod replay;
 pub mod serve;

@@ -13,6 +13,8 @@ const BACKLOG: usize = 4096;
 #[derive(Clone)]
 pub struct Hub {
     tx: broadcast::Sender<Arc<str>>,
+    /// The same messages, typed, for consumers inside the server (live planning).
+    typed: broadcast::Sender<LiveMessage>,
 }
 
 impl Default for Hub {
@@ -25,10 +27,14 @@ impl Hub {
     pub fn new() -> Self {
         Self {
             tx: broadcast::channel(BACKLOG).0,
+            typed: broadcast::channel(BACKLOG).0,
         }
     }
 
     pub fn publish(&self, msg: &LiveMessage) {
+        if self.typed.receiver_count() > 0 {
+            let _ = self.typed.send(msg.clone());
+        }
         match serde_json::to_string(msg) {
             // No subscriber is not an error: nobody is watching yet.
             Ok(json) => drop(self.tx.send(json.into())),
@@ -38,5 +44,9 @@ impl Hub {
 
     pub fn subscribe(&self) -> broadcast::Receiver<Arc<str>> {
         self.tx.subscribe()
+    }
+
+    pub fn subscribe_typed(&self) -> broadcast::Receiver<LiveMessage> {
+        self.typed.subscribe()
     }
 }

@@ -89,6 +89,14 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         None => None,
     };
 
+    // Live planning follows the tracker (the independent position source).
+    tokio::spawn(crate::live_planning::run(
+        hub.clone(),
+        wind.clone(),
+        crate::live_planning::LivePlanConfig::default(),
+        tracker::LINK,
+    ));
+
     if !cfg.static_dir.join("index.html").exists() {
         tracing::warn!(dir = %cfg.static_dir.display(), "console not built here (no index.html): run scripts/run.sh");
     }

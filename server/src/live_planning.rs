@@ -1,0 +1,336 @@
+//! Live planning: from the fixes stored so far, recompute and stream what the chase team
+//! asks while the payload flies — the burst and landing during ascent (winds measured on
+//! this ascent, over the forecast above them), the landing if released now, the
+//! sea-level-normalised descent rate (a fouled canopy shows as the wrong rate), and the
+//! region the parafoil can still reach. Runs beside ingest, never in its way: the work is
+//! on a blocking thread and a new computation starts only when the last one is done.
+
+use std::collections::HashMap;
+use std::time::Duration;
+
+use homeward_planner::canopy::CanopyPerformance;
+use homeward_planner::geo::LocalFrame;
+use homeward_planner::predict::ascent::ConstantAscent;
+use homeward_planner::predict::parachute::Parachute;
+use homeward_planner::predict::{predict, Stage, State};
+use homeward_planner::region::geojson::polygon_feature;
+use homeward_planner::region::{descent_stages, regions, Uncertainty};
+use homeward_planner::replay::{
+    estimate_sea_level_descent_rate, RATE_WINDOW_S, WIND_BIN_M, WIND_MIN_SPAN_S,
+};
+use homeward_planner::track::Fix as TrackFix;
+use homeward_planner::wind::ascent::winds_from_ascent;
+use homeward_planner::wind::{Wind, WindField, WindProfile};
+use homeward_wire::{Fix, GeoPoint, LiveMessage, LivePrediction};
+use tokio::sync::broadcast::error::RecvError;
+
+use crate::live::Hub;
+use crate::wind::{Dataset, FromLaunch};
+
+/// What live planning assumes about the flight where it cannot measure it.
+#[derive(Debug, Clone)]
+pub struct LivePlanConfig {
+    pub burst_alt_m: f64,
+    /// Parachute descent rate at sea level for "landing if released now".
+    pub descent_rate_mps: f64,
+    pub canopy: CanopyPerformance,
+    /// Least time between two computations.
+    pub min_interval: Duration,
+}
+
+impl Default for LivePlanConfig {
+    /// The thesis's numbers: release near 30 km, a parafoil of 15 mph airspeed sinking at
+    /// 4.4 ft/s (sea level), and a 5 m/s parachute for an unguided release.
+    fn default() -> Self {
+        Self {
+            burst_alt_m: 30_000.0,
+            descent_rate_mps: 5.0,
+            canopy: CanopyPerformance {
+                airspeed_mps: 15.0 * 0.447_04,
+                sink_mps: 4.4 * 0.3048,
+                density_scaled: true,
+            },
+            min_interval: Duration::from_secs(2),
+        }
+    }
+}
+
+/// A payload descending faster than this (m/s) after losing this much height from its
+/// highest fix (m) is past burst or release.
+const DESCENT_VZ_MPS: f64 = -1.0;
+const DESCENT_DROP_M: f64 = 100.0;
+/// Vertical speeds are averaged over this long.
+const RATE_SPAN_S: f64 = 30.0;
+/// Height of the reachable-region stages.
+const REGION_STAGE_M: f64 = 100.0;
+
+/// Winds measured on the ascent where there are some, the forecast above them (or the top
+/// measured wind when there is no forecast).
+struct Blended {
+    measured: WindProfile,
+    top_m: f64,
+    forecast: Option<FromLaunch>,
+}
+
+impl WindField for Blended {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        match &self.forecast {
+            Some(f) if alt_m > self.top_m || self.measured.is_empty() => {
+                f.wind_at(t_s, lat_deg, lon_deg, alt_m)
+            }
+            _ if self.measured.is_empty() => Wind::default(),
+            _ => self.measured.at_alt(alt_m),
+        }
+    }
+}
+
+fn geo(s: &State, t0_ms: i64) -> GeoPoint {
+    GeoPoint {
+        lat_deg: s.lat_deg,
+        lon_deg: s.lon_deg,
+        alt_m: Some(s.alt_m),
+        time_ms: Some(t0_ms + (s.t_s * 1000.0) as i64),
+    }
+}
+
+/// Mean vertical speed over the last [`RATE_SPAN_S`].
+fn vertical_speed(fixes: &[TrackFix]) -> Option<f64> {
+    let last = fixes.last()?;
+    let first = fixes
+        .iter()
+        .rev()
+        .find(|f| last.t_s - f.t_s >= RATE_SPAN_S)?;
+    Some((last.alt_m - first.alt_m) / (last.t_s - first.t_s))
+}
+
+/// One live prediction from the fixes of a flight (time order).
+pub fn compute(
+    fixes: &[Fix],
+    dataset: Option<&Dataset>,
+    cfg: &LivePlanConfig,
+    now_ms: i64,
+) -> Option<LivePrediction> {
+    let with_alt: Vec<&Fix> = fixes.iter().filter(|f| f.alt_m.is_some()).collect();
+    let t0_ms = with_alt.first()?.time_ms;
+    let track: Vec<TrackFix> = with_alt
+        .iter()
+        .map(|f| TrackFix {
+            t_s: (f.time_ms - t0_ms) as f64 / 1000.0,
+            lat_deg: f.lat_deg,
+            lon_deg: f.lon_deg,
+            alt_m: f.alt_m.unwrap_or_default(),
+        })
+        .collect();
+    let ground_m = track[0].alt_m;
+    let (top_i, top) = track
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.alt_m.total_cmp(&b.1.alt_m))?;
+    let last = *track.last()?;
+    let vz = vertical_speed(&track);
+    let descending =
+        top.alt_m - last.alt_m > DESCENT_DROP_M && vz.is_some_and(|v| v < DESCENT_VZ_MPS);
+    let measured = winds_from_ascent(&track[..=top_i], WIND_BIN_M, WIND_MIN_SPAN_S);
+    let measured_winds = measured
+        .levels()
+        .map(|(alt, w)| (alt, w.east_mps, w.north_mps))
+        .collect();
+    let wind = Blended {
+        measured,
+        top_m: top.alt_m,
+        forecast: dataset.and_then(|d| d.from_launch(t0_ms.div_euclid(1000))),
+    };
+    let start = State {
+        t_s: last.t_s,
+        lat_deg: last.lat_deg,
+        lon_deg: last.lon_deg,
+        alt_m: last.alt_m,
+    };
+    let parachute = |rate| -> Box<dyn Stage> {
+        Box::new(Parachute {
+            sea_level_rate_mps: rate,
+            end_alt_m: ground_m,
+        })
+    };
+    let mut p = LivePrediction {
+        computed_at_ms: now_ms,
+        burst: None,
+        landing: None,
+        landing_if_released_now: None,
+        sea_level_descent_rate_mps: None,
+        measured_winds,
+        reachable_region: None,
+    };
+    if !descending {
+        // Still going up: burst at the configured altitude at the measured ascent rate.
+        if let Some(rate) = vz.filter(|v| *v > 0.5) {
+            let up: Vec<Box<dyn Stage>> = vec![
+                Box::new(ConstantAscent {
+                    rate_mps: rate,
+                    burst_alt_m: cfg.burst_alt_m.max(last.alt_m + 1.0),
+                }),
+                parachute(cfg.descent_rate_mps),
+            ];
+            if let Ok(t) = predict(start, &up, &wind) {
+                p.burst = t.burst().map(|s| geo(&s, t0_ms));
+                p.landing = t.landing().map(|s| geo(&s, t0_ms));
+            }
+        }
+        if last.alt_m > ground_m + DESCENT_DROP_M {
+            if let Ok(t) = predict(start, &[parachute(cfg.descent_rate_mps)], &wind) {
+                p.landing_if_released_now = t.landing().map(|s| geo(&s, t0_ms));
+            }
+        }
+    } else {
+        let window: Vec<TrackFix> = track[top_i..]
+            .iter()
+            .filter(|f| f.t_s >= last.t_s - RATE_WINDOW_S)
+            .copied()
+            .collect();
+        p.sea_level_descent_rate_mps = estimate_sea_level_descent_rate(&window);
+        let rate = p.sea_level_descent_rate_mps.unwrap_or(cfg.descent_rate_mps);
+        if let Ok(t) = predict(start, &[parachute(rate)], &wind) {
+            p.landing = t.landing().map(|s| geo(&s, t0_ms));
+        }
+        p.reachable_region = reachable(&start, ground_m, &wind, cfg);
+    }
+    Some(p)
+}
+
+/// Where the parafoil can still land from here: the forward reachable region to the
+/// ground, as a GeoJSON FeatureCollection.
+fn reachable(
+    start: &State,
+    ground_m: f64,
+    wind: &dyn WindField,
+    cfg: &LivePlanConfig,
+) -> Option<serde_json::Value> {
+    if start.alt_m <= ground_m + 1.0 {
+        return None;
+    }
+    let stages = descent_stages(
+        |alt| wind.wind_at(start.t_s, start.lat_deg, start.lon_deg, alt),
+        &cfg.canopy,
+        start.alt_m,
+        ground_m,
+        REGION_STAGE_M,
+    );
+    let r = regions(&stages, (0.0, 0.0), (0.0, 0.0), &Uncertainty::none());
+    let frame = LocalFrame::new(start.lat_deg, start.lon_deg);
+    let props = serde_json::json!({ "kind": "reachable", "alt_m": ground_m, "scenario_count": 1 });
+    let f = polygon_feature(r.landing(false), &frame, props)?;
+    Some(serde_json::json!({ "type": "FeatureCollection", "features": [f] }))
+}
+
+/// Follows the live stream and publishes a prediction per flight as fixes arrive: at most
+/// one computation per `min_interval`, and always one after the last fix of a burst of data.
+pub async fn run(hub: Hub, dataset: Option<Dataset>, cfg: LivePlanConfig, source: &'static str) {
+    let mut rx = hub.subscribe_typed();
+    let mut tracks: HashMap<i64, Vec<Fix>> = HashMap::new();
+    // Flights with fixes not yet planned on.
+    let mut dirty: Vec<i64> = Vec::new();
+    let mut next_due = tokio::time::Instant::now();
+    let mut busy: Option<tokio::task::JoinHandle<()>> = None;
+    loop {
+        let wait = async {
+            if dirty.is_empty() {
+                std::future::pending::<()>().await;
+            }
+            tokio::time::sleep_until(next_due).await;
+        };
+        tokio::select! {
+            msg = rx.recv() => match msg {
+                Ok(LiveMessage::Fix { flight_id, source: s, fix }) if s == source => {
+                    tracks.entry(flight_id).or_default().push(fix);
+                    if !dirty.contains(&flight_id) {
+                        dirty.push(flight_id);
+                    }
+                }
+                Ok(_) => {}
+                // Fell behind: the fixes are in the store, the next ones will trigger a run.
+                Err(RecvError::Lagged(_)) => {}
+                Err(RecvError::Closed) => return,
+            },
+            _ = wait => {
+                if busy.as_ref().is_some_and(|h| !h.is_finished()) {
+                    next_due = tokio::time::Instant::now() + Duration::from_millis(200);
+                    continue;
+                }
+                next_due = tokio::time::Instant::now() + cfg.min_interval;
+                let jobs: Vec<(i64, Vec<Fix>)> =
+                    dirty.drain(..).filter_map(|id| tracks.get(&id).map(|t| (id, t.clone()))).collect();
+                let (ds, c, hub) = (dataset.clone(), cfg.clone(), hub.clone());
+                busy = Some(tokio::task::spawn_blocking(move || {
+                    for (flight_id, fixes) in jobs {
+                        if let Some(prediction) = compute(&fixes, ds.as_ref(), &c, crate::store::now_ms()) {
+                            hub.publish(&LiveMessage::Prediction { flight_id, prediction });
+                        }
+                    }
+                }));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A balloon rising at 5 m/s in a 10 m/s westerly, then falling under a 5 m/s (sea level)
+    /// parachute: one fix per second.
+    fn flight(rise_s: usize, fall_s: usize) -> Vec<Fix> {
+        let mut out = Vec::new();
+        let (mut east_m, mut alt) = (0.0, 1000.0);
+        for i in 0..rise_s + fall_s {
+            let vz = if i < rise_s {
+                5.0
+            } else {
+                -5.0 / homeward_planner::canopy::density_speed_factor(alt).recip()
+            };
+            out.push(Fix {
+                time_ms: 1_700_000_000_000 + 1000 * i as i64,
+                lat_deg: 40.0,
+                lon_deg: -104.0 + east_m / (111_320.0 * 40f64.to_radians().cos()),
+                alt_m: Some(alt),
+                course_deg: None,
+                speed_mps: None,
+            });
+            east_m += 10.0;
+            alt += vz;
+        }
+        out
+    }
+
+    #[test]
+    fn during_ascent_it_predicts_burst_downwind_and_a_release_now_landing() {
+        let cfg = LivePlanConfig {
+            burst_alt_m: 10_000.0,
+            ..Default::default()
+        };
+        let p = compute(&flight(600, 0), None, &cfg, 0).unwrap();
+        let burst = p.burst.unwrap();
+        assert!((burst.alt_m.unwrap() - 10_000.0).abs() < 1.0);
+        // 6000 m more at 5 m/s in a 10 m/s westerly (measured winds, held above): 12 km east.
+        let east_km = (burst.lon_deg + 104.0) * 111.32 * 40f64.to_radians().cos();
+        assert!(
+            (east_km - (6.0 + 12.0)).abs() < 0.5,
+            "burst {east_km:.2} km east"
+        );
+        assert!(p.landing_if_released_now.is_some() && p.sea_level_descent_rate_mps.is_none());
+        assert!(!p.measured_winds.is_empty());
+        assert!(p
+            .measured_winds
+            .iter()
+            .all(|(_, e, n)| (e - 10.0).abs() < 0.2 && n.abs() < 0.2));
+    }
+
+    #[test]
+    fn during_descent_it_reports_the_sea_level_rate_and_the_reachable_region() {
+        let p = compute(&flight(600, 200), None, &LivePlanConfig::default(), 0).unwrap();
+        let rate = p.sea_level_descent_rate_mps.unwrap();
+        assert!((rate - 5.0).abs() < 0.1, "sea-level rate {rate}");
+        assert!(p.burst.is_none() && p.landing.is_some());
+        let region = p.reachable_region.unwrap();
+        assert_eq!(region["features"][0]["geometry"]["type"], "Polygon");
+    }
+}
