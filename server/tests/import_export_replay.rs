@@ -142,6 +142,21 @@ async fn a_tlog_imports_as_autopilot_fixes_at_their_logged_times() {
     assert_eq!(fixes[9].time_ms, 1_700_000_000_000 + 9 * 200);
     assert!((fixes[9].lat_deg - 39.6009).abs() < 1e-9);
     assert!((fixes[9].alt_m.unwrap() - 1645.0).abs() < 1e-9);
+    let id = s["flight_id"].as_i64().unwrap();
+    let (_, cd, gpx) = download(
+        &server,
+        &format!("/api/flights/{id}/export.gpx?source=autopilot"),
+    )
+    .await;
+    assert!(cd.ends_with("-autopilot.gpx\""), "{cd}");
+    let points = gpx_points(&gpx);
+    assert_eq!(points.len(), 10);
+    assert!((points[9].0 - 39.6009).abs() < 1e-9);
+    let (_, _, tracker_gpx) = download(&server, &format!("/api/flights/{id}/export.gpx")).await;
+    assert!(
+        gpx_points(&tracker_gpx).is_empty(),
+        "the tracker had no fixes"
+    );
 }
 
 /// `(lat, lon)` of every `trkpt` of a GPX document.
