@@ -303,6 +303,115 @@ fn apparent_mass_slows_free_fall_to_g_times_m_over_m_plus_added_mass() {
 }
 
 #[test]
+fn with_apparent_mass_the_body_and_its_entrained_air_gain_momentum_only_from_gravity() {
+    // Aerodynamics off, still air, canopy mass 1.18 m above the CG, tumbling: the
+    // momentum m·v + P (P = A·u of the air at the canopy) changes by m·g·t alone.
+    let af = Airframe::thesis_parafoil();
+    let shape = af.apparent_mass.clone().unwrap();
+    let m = af.mass.mass_kg;
+    let start = BodyState {
+        pos_ned_m: Vec3::new(0.0, 0.0, -1000.0),
+        attitude: Quat::from_euler(0.3, -0.2, 0.5),
+        vel_body_mps: Vec3::new(4.0, 1.0, 2.0),
+        rates_body_rps: Vec3::new(0.4, -0.3, 0.6),
+    };
+    let options = SixDofOptions {
+        aerodynamics: false,
+        apparent_mass: true,
+        step_s: 0.001,
+    };
+    let momentum = |s: &BodyState| {
+        let am = homeward_planner::sim::apparent_mass::ApparentMass::estimate(
+            &shape,
+            af.geometry.span_m,
+            af.geometry.chord_m,
+            density_clamped_kg_m3(s.alt_m()),
+        );
+        let r = Vec3::new(shape.offset_m[0], shape.offset_m[1], shape.offset_m[2]);
+        let u = s.vel_body_mps + s.rates_body_rps.cross(r);
+        let p = Vec3::new(am.mass_kg.x * u.x, am.mass_kg.y * u.y, am.mass_kg.z * u.z);
+        s.attitude.rotate(s.vel_body_mps * m + p)
+    };
+    let l0 = momentum(&start);
+    let mut sim = SixDof::new(af.clone(), options, default_frame(), start);
+    run_for(&mut sim, 1.0);
+    let gained = momentum(&sim.state) - l0;
+    let expected = Vec3::new(0.0, 0.0, m * G0_MPS2 * sim.t_s);
+    let err = (gained - expected).norm() / expected.norm();
+    println!("momentum error {err:e}");
+    // The added mass follows the density, which changes by ~0.1 % over the fall.
+    assert!(err < 1e-3, "{err}");
+    assert!(sim.state.rates_body_rps.norm() > 0.1, "still tumbling");
+}
+
+#[test]
+fn with_apparent_mass_angular_momentum_changes_only_by_the_gravity_torque() {
+    // About the start point O: L = x × m·v + R·I·ω + x_c × P + R·J·ω (x, x_c the CG and
+    // the canopy from O), and gravity at the CG is the only torque: dL/dt = x × m·g.
+    let af = Airframe::thesis_parafoil();
+    let shape = af.apparent_mass.clone().unwrap();
+    let m = af.mass.mass_kg;
+    let mp = af.mass.clone();
+    let r = Vec3::new(shape.offset_m[0], shape.offset_m[1], shape.offset_m[2]);
+    let start = BodyState {
+        pos_ned_m: Vec3::new(3.0, -2.0, -1000.0),
+        attitude: Quat::from_euler(0.3, -0.2, 0.5),
+        vel_body_mps: Vec3::new(4.0, 1.0, 2.0),
+        rates_body_rps: Vec3::new(0.4, -0.3, 0.6),
+    };
+    let options = SixDofOptions {
+        aerodynamics: false,
+        apparent_mass: true,
+        step_s: 0.001,
+    };
+    let angular = |s: &BodyState| {
+        let am = homeward_planner::sim::apparent_mass::ApparentMass::estimate(
+            &shape,
+            af.geometry.span_m,
+            af.geometry.chord_m,
+            density_clamped_kg_m3(s.alt_m()),
+        );
+        let w = s.rates_body_rps;
+        let iw = Vec3::new(
+            mp.ixx_kg_m2 * w.x - mp.ixz_kg_m2 * w.z,
+            mp.iyy_kg_m2 * w.y,
+            mp.izz_kg_m2 * w.z - mp.ixz_kg_m2 * w.x,
+        );
+        let jw = Vec3::new(
+            am.inertia_kg_m2.x * w.x,
+            am.inertia_kg_m2.y * w.y,
+            am.inertia_kg_m2.z * w.z,
+        );
+        let u = s.vel_body_mps + w.cross(r);
+        let p = Vec3::new(am.mass_kg.x * u.x, am.mass_kg.y * u.y, am.mass_kg.z * u.z);
+        let x = s.pos_ned_m - Vec3::new(3.0, -2.0, -1000.0);
+        let xc = x + s.attitude.rotate(r);
+        x.cross(s.attitude.rotate(s.vel_body_mps) * m)
+            + s.attitude.rotate(iw + jw)
+            + xc.cross(s.attitude.rotate(p))
+    };
+    let torque = |s: &BodyState| {
+        (s.pos_ned_m - Vec3::new(3.0, -2.0, -1000.0)).cross(Vec3::new(0.0, 0.0, m * G0_MPS2))
+    };
+    let l0 = angular(&start);
+    let mut sim = SixDof::new(af.clone(), options, default_frame(), start);
+    let mut impulse = Vec3::ZERO;
+    for _ in 0..1000 {
+        let before = torque(&sim.state);
+        sim.step(&CALM);
+        impulse = impulse + (before + torque(&sim.state)) * (0.5 * sim.options.step_s);
+    }
+    let change = angular(&sim.state) - l0;
+    let err = (change - impulse).norm() / l0.norm().max(impulse.norm());
+    println!(
+        "angular momentum error {err:e} (|L0| {:.3}, impulse {:.3})",
+        l0.norm(),
+        impulse.norm()
+    );
+    assert!(err < 1e-3, "{err}");
+}
+
+#[test]
 fn navion_reference_condition_is_a_steady_level_trim() {
     let af = Airframe::navion();
     let start = reference_trim_state(&af).unwrap();

@@ -126,6 +126,10 @@ pub struct CanopyShape {
     /// Arc height / span (0 for a flat canopy).
     #[serde(default)]
     pub arc_ratio: f64,
+    /// Where the added mass acts: the canopy's centre from the CG, body axes (x
+    /// forward, y right, z down), m.
+    #[serde(default)]
+    pub offset_m: [f64; 3],
 }
 
 /// The two ways an airframe's aerodynamics are given.

@@ -1,12 +1,14 @@
 //! Apparent (added) mass and inertia of a ram-air canopy: the air it drags along.
 //! Estimates after Lissaman & Brown (1993) for a canopy of span b, chord c, thickness
-//! t and arc height a; diagonal, about the body axes, applied at the CG (the offset of
-//! the canopy from the CG is neglected). Off by default, as in the thesis (Ch. 6).
+//! t and arc height a; diagonal, about the body axes, acting at the canopy (the
+//! airframe's `offset_m` from the CG; see `SixDof` for the coupled equations). Off by
+//! default, as in the thesis (Ch. 6).
 //!
-//! With it on, the Munk moment −v × (M_a v) pitches the thesis parafoil up into a
-//! stall within seconds of a straight glide: the same trouble the thesis reports
-//! ("removing the apparent mass part … resulted in the expected results"). Applying
-//! the added mass at the canopy, 1.18 m above the CG, is what a faithful model needs.
+//! On the thesis parafoil it turns a straight glide into a stall (α ≈ 35°, 5 m/s)
+//! within seconds: the Munk moment of the canopy's normal added mass, (C − A)·V² ≈
+//! 66 N·m/rad at 1 km, outweighs the App. E tables' pitch stiffness, q̄·S·c·|Cm_α| ≈
+//! 48 N·m/rad. That is the thesis's own finding ("removing the apparent mass part …
+//! resulted in the expected results"): the AVL tables are too weakly stable to carry it.
 
 use super::airframe::CanopyShape;
 use super::vec3::Vec3;

@@ -160,70 +160,64 @@ impl SixDof {
         let (va, wind_body) = self.air_velocity(t_s, s, wind);
         let rho = density_clamped_kg_m3(s.alt_m());
         let gravity_body = s.attitude.rotate_inverse(Vec3::new(0.0, 0.0, G0_MPS2));
-
-        let am = match (&af.apparent_mass, self.options.apparent_mass) {
-            (Some(shape), true) => Some(ApparentMass::estimate(
-                shape,
-                af.geometry.span_m,
-                af.geometry.chord_m,
-                rho,
-            )),
-            _ => None,
-        };
-        let added = am.map_or(Vec3::ZERO, |a| a.mass_kg);
-        let added_inertia = am.map_or(Vec3::ZERO, |a| a.inertia_kg_m2);
-
-        // Everything except the aerodynamic force, per eq. 2.24–2.26 plus added-mass terms.
-        let mut force = gravity_body * m - omega.cross(v) * m + Vec3::new(af.thrust_n, 0.0, 0.0);
-        let added_momentum = hadamard(added, va);
-        force = force - omega.cross(added_momentum) - hadamard(added, omega.cross(wind_body));
-        let mass_eff = Vec3::new(m, m, m) + added;
+        // Everything but the aerodynamic and added-mass terms (eq. 2.24–2.26, 2.30–2.32).
+        let base_force = gravity_body * m - omega.cross(v) * m + Vec3::new(af.thrust_n, 0.0, 0.0);
+        let gyro = omega.cross(self.inertia_times(omega));
 
         let airspeed = va.norm();
         let aero_on = self.options.aerodynamics && airspeed > MIN_AIRSPEED_MPS;
-        let (accel, moment) = if aero_on {
-            let qbar_s = 0.5 * rho * airspeed * airspeed * af.geometry.area_m2;
-            let mut flow = flow_of(va, omega, 0.0);
-            // First pass without α̇, then α̇ from the resulting acceleration (the forces
-            // depend on α̇ only through CL_α̇, so one refinement pass is enough).
-            let c0 = coefficients(&af.aero, &af.geometry, &flow, &self.controls);
-            let a0 = divide(force + Vec3::new(c0.cx, c0.cy, c0.cz) * qbar_s, mass_eff);
-            let va_dot = a0 + omega.cross(wind_body);
+        let qbar_s = 0.5 * rho * airspeed * airspeed * af.geometry.area_m2;
+        let loads = |alpha_dot_rps: f64| {
+            if !aero_on {
+                return (Vec3::ZERO, Vec3::ZERO);
+            }
+            let flow = flow_of(va, omega, alpha_dot_rps);
+            let c = coefficients(&af.aero, &af.geometry, &flow, &self.controls);
+            let g = &af.geometry;
+            (
+                Vec3::new(c.cx, c.cy, c.cz) * qbar_s,
+                Vec3::new(c.cl * g.span_m, c.cm * g.chord_m, c.cn * g.span_m) * qbar_s,
+            )
+        };
+        // α̇ from the air-relative acceleration (steady wind: d(w_b)/dt = −ω × w_b).
+        let alpha_dot = |accel: Vec3| {
+            let va_dot = accel + omega.cross(wind_body);
             let uw2 = va.x * va.x + va.z * va.z;
-            flow.alpha_dot_rps = if uw2 > 0.0 {
+            if uw2 > 0.0 {
                 (va.x * va_dot.z - va.z * va_dot.x) / uw2
             } else {
                 0.0
-            };
-            let c = coefficients(&af.aero, &af.geometry, &flow, &self.controls);
-            let a = divide(force + Vec3::new(c.cx, c.cy, c.cz) * qbar_s, mass_eff);
-            let g = &af.geometry;
-            (
-                a,
-                Vec3::new(c.cl * g.span_m, c.cm * g.chord_m, c.cn * g.span_m) * qbar_s,
-            )
-        } else {
-            (divide(force, mass_eff), Vec3::ZERO)
+            }
         };
 
-        // Rotational dynamics (eq. 2.30–2.32), the inertia tensor with −Ixz off-diagonal.
-        let mp = &af.mass;
-        let i_omega = Vec3::new(
-            mp.ixx_kg_m2 * omega.x - mp.ixz_kg_m2 * omega.z,
-            mp.iyy_kg_m2 * omega.y,
-            mp.izz_kg_m2 * omega.z - mp.ixz_kg_m2 * omega.x,
-        ) + hadamard(added_inertia, omega);
-        let rhs = moment - omega.cross(i_omega) - va.cross(added_momentum);
-        let ixx = mp.ixx_kg_m2 + added_inertia.x;
-        let iyy = mp.iyy_kg_m2 + added_inertia.y;
-        let izz = mp.izz_kg_m2 + added_inertia.z;
-        let ixz = mp.ixz_kg_m2;
-        let gamma = ixx * izz - ixz * ixz;
-        let rates_dot = Vec3::new(
-            (izz * rhs.x + ixz * rhs.z) / gamma,
-            rhs.y / iyy,
-            (ixz * rhs.x + ixx * rhs.z) / gamma,
-        );
+        let added = match (&af.apparent_mass, self.options.apparent_mass) {
+            (Some(shape), true) => Some((
+                ApparentMass::estimate(shape, af.geometry.span_m, af.geometry.chord_m, rho),
+                Vec3::new(shape.offset_m[0], shape.offset_m[1], shape.offset_m[2]),
+            )),
+            _ => None,
+        };
+        // Solve for (v̇, ω̇) given the aerodynamic loads. The forces depend on α̇ only
+        // through CL_α̇, so a first pass without it and one refinement are enough.
+        let solve = |force: Vec3, moment: Vec3| match &added {
+            None => (
+                (base_force + force) * (1.0 / m),
+                self.inertia_solve(moment - gyro),
+            ),
+            Some((am, r)) => self.solve_with_added_mass(
+                am,
+                *r,
+                base_force + force,
+                moment - gyro,
+                va,
+                omega,
+                wind_body,
+            ),
+        };
+        let (f0, m0) = loads(0.0);
+        let (a0, _) = solve(f0, m0);
+        let (f, mo) = loads(alpha_dot(a0));
+        let (accel, rates_dot) = solve(f, mo);
 
         Derivative {
             pos: s.attitude.rotate(v),
@@ -232,6 +226,119 @@ impl SixDof {
             rates: rates_dot,
         }
     }
+
+    /// I·ω with the inertia tensor's −Ixz off-diagonal.
+    fn inertia_times(&self, w: Vec3) -> Vec3 {
+        let mp = &self.airframe.mass;
+        Vec3::new(
+            mp.ixx_kg_m2 * w.x - mp.ixz_kg_m2 * w.z,
+            mp.iyy_kg_m2 * w.y,
+            mp.izz_kg_m2 * w.z - mp.ixz_kg_m2 * w.x,
+        )
+    }
+
+    /// I⁻¹·M, the closed form of eq. 2.30–2.32.
+    fn inertia_solve(&self, mo: Vec3) -> Vec3 {
+        let mp = &self.airframe.mass;
+        let (ixx, iyy, izz, ixz) = (mp.ixx_kg_m2, mp.iyy_kg_m2, mp.izz_kg_m2, mp.ixz_kg_m2);
+        let gamma = ixx * izz - ixz * ixz;
+        Vec3::new(
+            (izz * mo.x + ixz * mo.z) / gamma,
+            mo.y / iyy,
+            (ixz * mo.x + ixx * mo.z) / gamma,
+        )
+    }
+
+    /// Accelerations with the canopy's added mass A and inertia J acting at `r` from the
+    /// CG (Kirchhoff): the air at the canopy moves with u = v_a + ω × r and carries
+    /// momentum P = A·u, so the body feels F = −(A·u̇ + ω × P) and, about the CG,
+    /// −(J·ω̇ + ω × Jω + u × P) + r × F. `force`/`moment` hold everything else
+    /// (gravity, thrust, aerodynamics, −ω × m v, −ω × Iω). The 6×6 system is symmetric.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_with_added_mass(
+        &self,
+        am: &ApparentMass,
+        r: Vec3,
+        force: Vec3,
+        moment: Vec3,
+        va: Vec3,
+        omega: Vec3,
+        wind_body: Vec3,
+    ) -> (Vec3, Vec3) {
+        let a = am.mass_kg;
+        let jv = am.inertia_kg_m2;
+        let m = self.airframe.mass.mass_kg;
+        let u = va + omega.cross(r);
+        let p = hadamard(a, u);
+        // u̇ = v̇ + ω × w_b + ω̇ × r: the terms not in v̇ or ω̇ go to the right-hand side.
+        let known = hadamard(a, omega.cross(wind_body)) + omega.cross(p);
+        let rhs1 = force - known;
+        let rhs2 = moment - omega.cross(hadamard(jv, omega)) - u.cross(p) - r.cross(known);
+        // Columns: v̇ (0..3), ω̇ (3..6). ω̇ × r = −[r]× ω̇.
+        let rx = skew(r);
+        let mut mat = [[0.0f64; 7]; 6];
+        let ad = [a.x, a.y, a.z];
+        let inertia = {
+            let mp = &self.airframe.mass;
+            [
+                [mp.ixx_kg_m2 + jv.x, 0.0, -mp.ixz_kg_m2],
+                [0.0, mp.iyy_kg_m2 + jv.y, 0.0],
+                [-mp.ixz_kg_m2, 0.0, mp.izz_kg_m2 + jv.z],
+            ]
+        };
+        for i in 0..3 {
+            mat[i][i] = m + ad[i];
+            for k in 0..3 {
+                // Force rows: −A[r]× ω̇.
+                mat[i][3 + k] = -ad[i] * rx[i][k];
+                // Moment rows: [r]×A v̇ and (I + J − [r]×A[r]×) ω̇.
+                mat[3 + i][k] = rx[i][k] * ad[k];
+                let mut rar = 0.0;
+                for (l, adl) in ad.iter().enumerate() {
+                    rar += rx[i][l] * adl * rx[l][k];
+                }
+                mat[3 + i][3 + k] = inertia[i][k] - rar;
+            }
+        }
+        let rhs = [rhs1.x, rhs1.y, rhs1.z, rhs2.x, rhs2.y, rhs2.z];
+        for (row, b) in mat.iter_mut().zip(rhs) {
+            row[6] = b;
+        }
+        let x = solve6(mat);
+        (Vec3::new(x[0], x[1], x[2]), Vec3::new(x[3], x[4], x[5]))
+    }
+}
+
+/// The cross-product matrix: skew(r)·x = r × x.
+fn skew(r: Vec3) -> [[f64; 3]; 3] {
+    [[0.0, -r.z, r.y], [r.z, 0.0, -r.x], [-r.y, r.x, 0.0]]
+}
+
+/// Gaussian elimination with partial pivoting on an augmented 6×7 system (the mass
+/// matrix is positive definite, so it never meets a zero pivot).
+fn solve6(mut a: [[f64; 7]; 6]) -> [f64; 6] {
+    for col in 0..6 {
+        let pivot = (col..6)
+            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+            .unwrap_or(col);
+        a.swap(col, pivot);
+        let pivot_row = a[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(col) {
+                *x -= f * p;
+            }
+        }
+    }
+    let mut x = [0.0; 6];
+    for row in (0..6).rev() {
+        let mut acc = a[row][6];
+        for k in row + 1..6 {
+            acc -= a[row][k] * x[k];
+        }
+        x[row] = acc / a[row][row];
+    }
+    x
 }
 
 /// Airspeed, α, β of an air-relative body velocity.
@@ -254,15 +361,38 @@ fn hadamard(a: Vec3, b: Vec3) -> Vec3 {
     Vec3::new(a.x * b.x, a.y * b.y, a.z * b.z)
 }
 
-fn divide(a: Vec3, b: Vec3) -> Vec3 {
-    Vec3::new(a.x / b.x, a.y / b.y, a.z / b.z)
-}
-
 fn advance(s: &BodyState, d: &Derivative, h: f64) -> BodyState {
     BodyState {
         pos_ned_m: s.pos_ned_m + d.pos * h,
         attitude: s.attitude.add_scaled(d.att, h),
         vel_body_mps: s.vel_body_mps + d.vel * h,
         rates_body_rps: s.rates_body_rps + d.rates * h,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solve6_recovers_the_solution_of_a_system_that_needs_pivoting() {
+        let x_true = [1.0, -2.0, 0.5, 3.0, -1.5, 2.5];
+        let mut a = [[0.0; 7]; 6];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().take(6).enumerate() {
+                // Zero diagonal in the first row: elimination must pivot.
+                *v = if i == 0 && j == 0 {
+                    0.0
+                } else {
+                    1.0 / (1.0 + (i + 2 * j) as f64)
+                };
+            }
+            row[i] += if i == 0 { 0.0 } else { 2.0 };
+            row[6] = (0..6).map(|j| row[j] * x_true[j]).sum();
+        }
+        let x = solve6(a);
+        for (got, want) in x.iter().zip(x_true) {
+            assert!((got - want).abs() < 1e-9, "{x:?}");
+        }
     }
 }
