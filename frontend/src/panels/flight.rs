@@ -4,7 +4,7 @@
 use yew::prelude::*;
 
 use super::chart_view::{altitude_chart, wind_chart};
-use crate::app::Ui;
+use crate::state::Ui;
 use crate::telemetry::age_s;
 use crate::units;
 

@@ -5,8 +5,10 @@ use homeward_wire::ReplayControl;
 use yew::prelude::*;
 
 use crate::api::export_url;
-use crate::app::{replay, Action, SharedRef, Ui};
+use crate::flight_feed::SharedRef;
 use crate::replay_marks::{marks, seek_position_ms};
+use crate::requests::replay;
+use crate::state::{Action, Ui};
 use crate::units;
 
 /// Replay speeds offered, × real time.

@@ -2,8 +2,8 @@
 
 use yew::prelude::*;
 
-use crate::app::{Action, Ui};
 use crate::map_view::LEGEND;
+use crate::state::{Action, Ui};
 use crate::units;
 
 pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {

@@ -3,7 +3,8 @@
 
 use yew::prelude::*;
 
-use crate::app::{upload, Action, Ui};
+use crate::requests::{set_token, upload};
+use crate::state::Ui;
 use crate::units;
 
 /// Whether two waypoints agree to what the autopilot stores (1e-7° and centimetres).
@@ -38,7 +39,7 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     };
     let forget = {
         let d = dispatch.clone();
-        move |_| d.dispatch(Action::Token(None))
+        move |_| set_token(&d, None)
     };
     html! {
         <details id="mission" open=true>

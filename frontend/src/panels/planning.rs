@@ -7,8 +7,9 @@ use homeward_planner::predict::balloon::Gas;
 use homeward_planner::scenario::WindFormat;
 use yew::prelude::*;
 
-use crate::app::{check_with_server, Action, ClickMode, Ui};
 use crate::plan::{self, PlanInputs};
+use crate::requests::check_with_server;
+use crate::state::{Action, ClickMode, Ui};
 use crate::units::{self, Units, MPS_PER_MPH, M_PER_FT};
 
 /// How a field's SI value is shown.

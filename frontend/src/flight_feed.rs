@@ -1,0 +1,261 @@
+//! Live data into the map and the flight panel: loading the shown flight's tracks (whole,
+//! or only what a reconnect missed), live fixes, statuses and predictions from the
+//! WebSocket. The map and the tracks live in `Shared`, outside Yew's render cycle.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use homeward_wire::{Fix, LiveMessage};
+use yew::prelude::*;
+
+use crate::api;
+use crate::map_view::MapView;
+use crate::state::{Action, Ui};
+use crate::telemetry;
+
+/// What lives outside the render cycle: the map and the flight it shows.
+pub struct Shared {
+    pub map: Option<MapView>,
+    pub flight_id: Option<i64>,
+    pub follow_newest: bool,
+    /// The flight picked in the list (when not following the newest).
+    pub selected: Option<i64>,
+    /// A track load is in flight; live fixes wait in `pending` until it lands.
+    pub loading: bool,
+    pub pending: Vec<(String, Fix)>,
+    pub target: (f64, f64),
+    pub tracker: Vec<Fix>,
+    /// Time of the shown flight's first fix (replay positions count from it).
+    pub flight_start_ms: Option<i64>,
+}
+
+pub type SharedRef = Rc<RefCell<Shared>>;
+
+/// Sources whose tracks the console draws.
+const SOURCES: [&str; 2] = ["tracker", "autopilot"];
+
+/// Most points of the altitude chart.
+const CHART_POINTS: usize = 400;
+
+/// The measured winds are re-estimated every this many tracker fixes.
+const WIND_EVERY_FIXES: usize = 30;
+
+/// Recomputes the flight panel's numbers after the tracker fixes changed.
+/// `all` re-estimates the measured winds too (a whole track changed), otherwise they are
+/// refreshed every `WIND_EVERY_FIXES` fixes.
+pub fn publish(shared: &Shared, dispatch: &UseReducerDispatcher<Ui>, all: bool) {
+    let fixes = &shared.tracker;
+    let first = fixes.first().map(|f| f.time_ms);
+    let series = crate::charts::altitude_series(fixes, CHART_POINTS);
+    let measured_winds = (all || fixes.len().is_multiple_of(WIND_EVERY_FIXES))
+        .then(|| telemetry::ascent_winds(fixes));
+    dispatch.dispatch(Action::Telemetry {
+        fixes: fixes.len(),
+        last: fixes.last().cloned(),
+        state: telemetry::flight_state(fixes, Some(shared.target)),
+        alt_series: series,
+        first_fix_ms: shared.flight_start_ms.or(first),
+        measured_winds,
+    });
+}
+
+/// Loads the flight to show (the newest, or the one picked) and draws its tracks, then
+/// the live fixes that arrived meanwhile. For the flight already shown it asks only for
+/// what is newer than the last fix: the gap a reconnect left.
+pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) {
+    shared.borrow_mut().loading = true;
+    let flights = api::flights().await.unwrap_or_default();
+    dispatch.dispatch(Action::Flights(flights.clone()));
+    let wanted = {
+        let s = shared.borrow();
+        if s.follow_newest {
+            flights.iter().max_by_key(|f| f.id).map(|f| f.id)
+        } else {
+            s.selected
+        }
+    };
+    let Some(id) = wanted else {
+        let again = {
+            let mut s = shared.borrow_mut();
+            s.loading = false;
+            !s.pending.is_empty()
+        };
+        // Fixes arrived while we found no flight: their flight exists now, look again.
+        if again {
+            wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+        }
+        return;
+    };
+    let same = shared.borrow().flight_id == Some(id);
+    let mut tracks = Vec::new();
+    for source in SOURCES {
+        let from_ms = if same {
+            let s = shared.borrow();
+            let last = if source == "tracker" {
+                s.tracker.last().map(|f| f.time_ms)
+            } else {
+                None
+            };
+            last.map(|t| t + 1)
+        } else {
+            None
+        };
+        let fixes = api::track(id, source, from_ms, None)
+            .await
+            .map(|t| t.fixes)
+            .unwrap_or_default();
+        tracks.push((source, from_ms, fixes));
+    }
+    let events = api::events(id).await.unwrap_or_default();
+    let first_ms = tracks
+        .iter()
+        .filter(|t| t.1.is_none())
+        .filter_map(|t| t.2.first().map(|f| f.time_ms))
+        .min();
+    let mut s = shared.borrow_mut();
+    s.loading = false;
+    let pending = std::mem::take(&mut s.pending);
+    let new_flight = s.flight_id != Some(id);
+    s.flight_id = Some(id);
+    if new_flight {
+        s.tracker.clear();
+        if let Some(m) = s.map.as_mut() {
+            m.clear_tracks();
+        }
+    }
+    for (source, from_ms, fixes) in tracks {
+        let refill = from_ms.is_some();
+        let merged = if source == "tracker" {
+            let last = s.tracker.last().map_or(i64::MIN, |f| f.time_ms);
+            let mut all = if refill {
+                s.tracker.clone()
+            } else {
+                Vec::new()
+            };
+            all.extend(fixes.into_iter().filter(|f| !refill || f.time_ms > last));
+            s.tracker = all.clone();
+            all
+        } else {
+            fixes
+        };
+        if let Some(m) = s.map.as_mut() {
+            if !merged.is_empty() {
+                m.set_track(source, merged, new_flight);
+            }
+        }
+    }
+    if new_flight || s.flight_start_ms.is_none() {
+        s.flight_start_ms = first_ms;
+    }
+    for (source, fix) in pending {
+        apply_fix(&mut s, id, &source, fix);
+    }
+    dispatch.dispatch(Action::Shown(id));
+    dispatch.dispatch(Action::Events(events));
+    if new_flight {
+        let span = match (s.tracker.first(), s.tracker.last()) {
+            (Some(a), Some(b)) => b.time_ms - a.time_ms,
+            _ => 0,
+        };
+        dispatch.dispatch(Action::Phases(
+            crate::replay_marks::phase_events(&s.tracker),
+            span,
+        ));
+    }
+    publish(&s, &dispatch, true);
+}
+
+/// Draws one live fix of the shown flight (newer than what is drawn).
+fn apply_fix(s: &mut Shared, flight_id: i64, source: &str, fix: Fix) {
+    if s.flight_id != Some(flight_id) {
+        return;
+    }
+    if source == "tracker" {
+        if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
+            return;
+        }
+        s.tracker.push(fix.clone());
+    }
+    if let Some(m) = s.map.as_mut() {
+        m.push(source, fix);
+    }
+}
+
+/// Starts showing `flight_id` when it is newer than the shown flight and the console
+/// follows the newest (a flight can start with an autopilot status, before any fix).
+fn follow_if_newer(shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>, flight_id: i64) {
+    let load = {
+        let mut s = shared.borrow_mut();
+        let newer = s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id);
+        if newer && !s.loading {
+            s.loading = true;
+            true
+        } else {
+            false
+        }
+    };
+    if load {
+        wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+    }
+}
+
+pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>) {
+    match msg {
+        LiveMessage::Fix {
+            flight_id,
+            source,
+            fix,
+        } => {
+            let reload = {
+                let mut s = shared.borrow_mut();
+                if s.loading {
+                    s.pending.push((source, fix));
+                    false
+                } else if s.flight_id == Some(flight_id) {
+                    apply_fix(&mut s, flight_id, &source, fix);
+                    if source == "tracker" {
+                        publish(&s, dispatch, false);
+                    }
+                    false
+                } else if s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id) {
+                    s.loading = true;
+                    s.pending.push((source, fix));
+                    true
+                } else {
+                    false
+                }
+            };
+            if reload {
+                wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+            }
+        }
+        LiveMessage::Status { flight_id, status } => {
+            if shared.borrow().flight_id == Some(flight_id) {
+                dispatch.dispatch(Action::Status(status));
+            } else {
+                follow_if_newer(shared, dispatch, flight_id);
+            }
+        }
+        LiveMessage::Prediction {
+            flight_id,
+            prediction,
+        } => {
+            if shared.borrow().flight_id == Some(flight_id) {
+                if let Some(m) = shared.borrow().map.as_ref() {
+                    m.set_live_prediction(&prediction);
+                }
+                dispatch.dispatch(Action::Prediction(prediction));
+            }
+        }
+        LiveMessage::Link { health } => dispatch.dispatch(Action::Link(health)),
+        LiveMessage::Event { event } => dispatch.dispatch(Action::Event(event)),
+        LiveMessage::Job { job } => {
+            if job.kind == "montecarlo" && job.state == "done" {
+                if let (Some(r), Some(m)) = (&job.result, shared.borrow().map.as_ref()) {
+                    m.set_scatter(&crate::geojson::scatter_points(r));
+                }
+            }
+            dispatch.dispatch(Action::Job(job));
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! The console's mutating requests (replay control, mission upload, server plan check):
+//! they ask for the server token once per session and forget it when it is refused.
+
+use homeward_wire::{MissionRequest, ReplayControl};
+use yew::prelude::*;
+
+use crate::api::{self, ApiFailure};
+use crate::flight_feed::{publish, SharedRef};
+use crate::state::{Action, Ui};
+
+/// Keeps (or forgets) the token for the rest of the browser session.
+pub fn set_token(dispatch: &UseReducerDispatcher<Ui>, token: Option<String>) {
+    crate::session::set_token(token.as_deref());
+    dispatch.dispatch(Action::Token(token));
+}
+
+/// The session token, asking for it once (a browser prompt) when there is none.
+pub fn ensure_token(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Option<String> {
+    if let Some(t) = &ui.token {
+        return Some(t.clone());
+    }
+    let entered = web_sys::window()
+        .and_then(|w| {
+            w.prompt_with_message("Server access token (printed by homeward at start)")
+                .ok()
+        })
+        .flatten()
+        .map(|t| t.trim().to_string())
+        .filter(|t| !t.is_empty());
+    set_token(dispatch, entered.clone());
+    entered
+}
+
+/// After a failed mutating request: forget a rejected token so the next try asks again.
+pub fn failed(e: ApiFailure, dispatch: &UseReducerDispatcher<Ui>) -> String {
+    if matches!(e, ApiFailure::Unauthorized(_)) {
+        set_token(dispatch, None);
+    }
+    e.to_string()
+}
+
+/// Sends a replay control. When the replay (re)starts or seeks, the shown tracks are cut
+/// back to the replay position so that the replayed fixes grow them again.
+pub fn replay(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    shared: &SharedRef,
+    control: ReplayControl,
+) {
+    let (Some(id), Some(token)) = (ui.flight_id, ensure_token(ui, dispatch)) else {
+        return;
+    };
+    let restart = match &control {
+        ReplayControl::Seek { .. } => true,
+        ReplayControl::Play { .. } => !ui.replay.as_ref().is_some_and(|r| r.playing),
+        _ => false,
+    };
+    let (dispatch, shared) = (dispatch.clone(), shared.clone());
+    wasm_bindgen_futures::spawn_local(async move {
+        match api::replay(id, &control, &token).await {
+            Ok(r) => {
+                if restart {
+                    let mut s = shared.borrow_mut();
+                    if let Some(first) = s.flight_start_ms {
+                        let cut = first + r.position_ms;
+                        s.tracker.retain(|f| f.time_ms < cut);
+                        if let Some(m) = s.map.as_mut() {
+                            m.truncate_tracks(cut);
+                        }
+                        publish(&s, &dispatch, true);
+                    }
+                }
+                dispatch.dispatch(Action::Replay(r))
+            }
+            Err(e) => {
+                let m = failed(e, &dispatch);
+                dispatch.dispatch(Action::Notice(format!("replay: {m}")));
+            }
+        }
+    });
+}
+
+/// Asks the server to plan the same scenario and compares its answer with the browser's.
+pub fn check_with_server(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let (toml, wind) = (ui.inputs.scenario_toml(), ui.inputs.wind_text.clone());
+    let (view, dispatch) = (ui.plan.clone(), dispatch.clone());
+    wasm_bindgen_futures::spawn_local(async move {
+        let r = match api::plan(toml, wind, &token).await {
+            Ok(geojson) => crate::server_check::compare(&view, &geojson)
+                .ok_or_else(|| "the server's plan has no deployment or mission".to_string()),
+            Err(e) => Err(failed(e, &dispatch)),
+        };
+        dispatch.dispatch(Action::ServerCheck(r));
+    });
+}
+
+pub fn upload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(id) = ui.flight_id else {
+        dispatch.dispatch(Action::Notice("mission: no flight to upload to".into()));
+        return;
+    };
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let waypoints = ui.plan.waypoints.clone();
+    dispatch.dispatch(Action::UploadStarted(waypoints.clone()));
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let r = api::mission(id, &MissionRequest { waypoints }, &token).await;
+        let r = r.map_err(|e| failed(e, &dispatch));
+        dispatch.dispatch(Action::UploadDone(r));
+    });
+}
