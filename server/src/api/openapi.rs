@@ -63,6 +63,32 @@ fn export_path(ext: &str, media_type: &str, what: &str) -> Value {
     }})
 }
 
+/// `GET /api/v1/`: the Tawhiri (CUSF predictor) API, same parameters and response shape.
+fn tawhiri() -> Value {
+    let q = |name: &str, schema: Value, required: bool, description: &str| json!({"name": name, "in": "query", "required": required, "schema": schema, "description": description});
+    let num = json!({"type": "number"});
+    json!({"get": {
+        "summary": "Tawhiri-compatible prediction (profile=standard_profile) on the server's GFS dataset",
+        "tags": ["planning"],
+        "parameters": [
+            q("profile", json!({"type": "string", "enum": ["standard_profile"], "default": "standard_profile"}), false, "Flight profile"),
+            q("launch_latitude", num.clone(), true, "Degrees north"),
+            q("launch_longitude", num.clone(), true, "Degrees east, 0-360 or -180-180"),
+            q("launch_altitude", num.clone(), false, "Metres above sea level"),
+            q("launch_datetime", json!({"type": "string", "format": "date-time"}), true, "RFC 3339"),
+            q("ascent_rate", num.clone(), true, "m/s"),
+            q("burst_altitude", num.clone(), true, "Metres"),
+            q("descent_rate", num, true, "Sea-level descent rate, m/s")
+        ],
+        "responses": {
+            "200": {"description": "Tawhiri response: request, prediction (ascent and descent stages with trajectories) and metadata",
+                    "content": {"application/json": {"schema": {"type": "object"}}}},
+            "400": {"description": "Tawhiri error body {\"error\": {\"type\", \"description\"}}",
+                    "content": {"application/json": {"schema": {"type": "object"}}}}
+        }
+    }})
+}
+
 /// The document served at `/api/openapi.json`.
 pub fn document() -> Value {
     json!({
@@ -77,7 +103,7 @@ pub fn document() -> Value {
         "servers": [{"url": "/"}],
         "tags": [
             {"name": "flights"}, {"name": "exports"}, {"name": "replay"}, {"name": "mission"},
-            {"name": "live"}, {"name": "system"}
+            {"name": "planning"}, {"name": "live"}, {"name": "system"}
         ],
         "paths": {
             "/api/flights": {
@@ -154,6 +180,22 @@ pub fn document() -> Value {
                                        "404": error("No such flight"),
                                        "409": error("No autopilot link, link down, or autopilot not in PRELAUNCH")}}
             },
+            "/api/predict": {
+                "post": {"summary": "Predict a flight from a scenario: trajectory by stage, burst, deployment and landing",
+                         "tags": ["planning"], "security": token(), "requestBody": body("PlanRequest"),
+                         "responses": {"200": ok("GeoJSON FeatureCollection", "FeatureCollection"),
+                                       "400": error("Bad scenario or wind file (the message names the line)"),
+                                       "401": error("Missing or wrong token")}}
+            },
+            "/api/plan": {
+                "post": {"summary": "Plan a guided return: prediction plus regions, corridors, waypoints and guided path; kept in the store",
+                         "tags": ["planning"], "security": token(), "requestBody": body("PlanRequest"),
+                         "responses": {"200": ok("GeoJSON FeatureCollection", "FeatureCollection"),
+                                       "400": error("Bad scenario or wind file (the message names the line)"),
+                                       "401": error("Missing or wrong token"), "404": error("flight_id names no flight")}}
+            },
+            "/api/v1/": tawhiri(),
+            "/api/v1": tawhiri(),
             "/api/live": {
                 "get": {"summary": "WebSocket of live messages (JSON text frames, LiveMessage tagged by `type`)",
                         "tags": ["live"],
@@ -270,6 +312,12 @@ fn schemas() -> Value {
                           "properties": {"flight_id": int, "kind": {"type": "string", "enum": ["nmea", "tlog", "csv", "geojson"]},
                                          "records": int, "fixes": int, "first_ms": {"type": ["integer", "null"]},
                                          "last_ms": {"type": ["integer", "null"]}}},
+        "PlanRequest": {"type": "object", "required": ["scenario_toml"],
+                        "properties": {"scenario_toml": {"type": "string", "description": "The planner's scenario TOML"},
+                                       "wind_file": {"type": ["string", "null"], "description": "Text of the wind file the scenario names"},
+                                       "flight_id": {"type": ["integer", "null"], "description": "Keep the plan with this flight"}}},
+        "FeatureCollection": {"type": "object", "required": ["type", "features"],
+                              "properties": {"type": {"const": "FeatureCollection"}, "features": {"type": "array", "items": {"type": "object"}}}},
         "NewToken": {"type": "object", "required": ["token"], "properties": {"token": text}}
     })
 }
@@ -290,8 +338,11 @@ mod tests {
             let file = std::fs::read_to_string(&path).unwrap();
             // Routers only; tests (like this one) may mention `.route(` in other ways.
             let src = file.split("#[cfg(test)]").next().unwrap();
-            for (at, _) in src.match_indices(".route(\"") {
-                let rest = &src[at + ".route(\"".len()..];
+            for (at, _) in src.match_indices(".route(") {
+                // rustfmt may put the path on the next line.
+                let Some(rest) = src[at + ".route(".len()..].trim_start().strip_prefix('"') else {
+                    continue;
+                };
                 let end = rest.find('"').unwrap();
                 let route = format!("/api{}", &rest[..end]);
                 // The method list runs to the parenthesis that closes `.route(`.
