@@ -9,6 +9,7 @@ pub mod decode;
 pub mod demo;
 pub mod export;
 pub mod import;
+pub mod jobs;
 pub mod links;
 pub mod live;
 pub mod live_planning;

@@ -110,6 +110,7 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         latest_status: ctx.latest_status.clone(),
         mission_lock: Default::default(),
         wind,
+        jobs: Default::default(),
         console: ConsoleConfig {
             tile_url: cfg.tile_url.clone(),
             offline_tiles: false,

@@ -1,14 +1,12 @@
 //! `POST /api/flights/{id}/mission`: upload waypoints to the autopilot, read them back,
 //! compare; refused unless the autopilot is connected and in PRELAUNCH.
 
-use std::sync::atomic::{AtomicI64, Ordering};
-
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::routing::post;
 use axum::{Json, Router};
 use axum_extra::extract::WithRejection;
-use homeward_wire::{JobProgress, LiveMessage, MissionRequest, MissionResult};
+use homeward_wire::{LiveMessage, MissionRequest, MissionResult};
 
 use super::{ApiError, AppState};
 use crate::mission::{self, MissionClient, MissionError};
@@ -16,7 +14,6 @@ use crate::store::now_ms;
 
 /// The autopilot link counts as down when nothing arrived for this long.
 const LINK_STALE_MS: i64 = 5_000;
-static NEXT_JOB: AtomicI64 = AtomicI64::new(1);
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/flights/{id}/mission", post(upload))
@@ -67,7 +64,7 @@ async fn upload(
         return Err(ApiError::conflict("another mission upload is in progress"));
     };
 
-    let job_id = NEXT_JOB.fetch_add(1, Ordering::Relaxed);
+    let job = state.jobs.start("mission_upload", &state.hub);
     let n = req.waypoints.len();
     let event = |kind: &'static str, message: String| {
         let (store, hub) = (state.store.clone(), state.hub.clone());
@@ -78,23 +75,13 @@ async fn upload(
         }
     };
     event("mission_attempt", format!("uploading {n} waypoints")).await;
-    let job = |state_word: &str, progress: f64, message: String| LiveMessage::Job {
-        job: JobProgress {
-            job_id,
-            kind: "mission_upload".into(),
-            state: state_word.into(),
-            progress,
-            message,
-            result: None,
-        },
-    };
-    let hub = state.hub.clone();
-    let progress = move |done: usize, of: usize| {
-        hub.publish(&job(
+    let progress = |done: usize, of: usize| {
+        job.report(
             "running",
             done as f64 / of as f64,
             format!("item {done} of {of}"),
-        ));
+            None,
+        );
     };
 
     let mut client = MissionClient::new(&uplink);
@@ -132,16 +119,12 @@ async fn upload(
         .add_mission_upload(id, now_ms(), &json, &result)
         .await?;
     event("mission_result", result.message.clone()).await;
-    state.hub.publish(&LiveMessage::Job {
-        job: JobProgress {
-            job_id,
-            kind: "mission_upload".into(),
-            state: if result.ok { "done" } else { "failed" }.into(),
-            progress: 1.0,
-            message: result.message.clone(),
-            result: serde_json::to_value(&result).ok(),
-        },
-    });
+    job.report(
+        if result.ok { "done" } else { "failed" },
+        1.0,
+        result.message.clone(),
+        serde_json::to_value(&result).ok(),
+    );
     if result.ok {
         Ok(Json(result))
     } else {

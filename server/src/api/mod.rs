@@ -4,6 +4,7 @@ mod error;
 mod exports;
 mod flights;
 mod imports;
+mod jobs;
 mod live;
 mod mission;
 mod openapi;
@@ -41,6 +42,7 @@ pub struct AppState {
     /// One mission conversation at a time on the autopilot link.
     pub mission_lock: std::sync::Arc<tokio::sync::Mutex<()>>,
     pub console: ConsoleConfig,
+    pub jobs: crate::jobs::Jobs,
     /// The forecast dataset (`--wind`), when one was loaded.
     pub wind: Option<crate::wind::Dataset>,
 }
@@ -52,6 +54,7 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
         .merge(exports::router())
         .merge(imports::router())
         .merge(mission::router())
+        .merge(jobs::router())
         .merge(plan::router())
         .merge(tawhiri::router())
         .merge(replay::router())
