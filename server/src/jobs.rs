@@ -10,10 +10,13 @@ use homeward_wire::{JobProgress, LiveMessage};
 
 use crate::live::Hub;
 
+/// Latest progress and cancel flag of every job, by id.
+type Table = HashMap<i64, (JobProgress, Arc<AtomicBool>)>;
+
 #[derive(Clone, Default)]
 pub struct Jobs {
     next: Arc<AtomicI64>,
-    table: Arc<Mutex<HashMap<i64, (JobProgress, Arc<AtomicBool>)>>>,
+    table: Arc<Mutex<Table>>,
 }
 
 /// One job's handle: report progress, see whether it was cancelled.
