@@ -37,6 +37,7 @@ pub fn app() -> Html {
         target: (0.0, 0.0),
         tracker: Vec::new(),
         flight_start_ms: None,
+        live_reported_ms: Default::default(),
     })
     .clone();
 

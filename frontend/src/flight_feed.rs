@@ -27,9 +27,14 @@ pub struct Shared {
     pub tracker: Vec<Fix>,
     /// Time of the shown flight's first fix (replay positions count from it).
     pub flight_start_ms: Option<i64>,
+    /// When each flight last got a live fix reported to the panels (page clock, ms).
+    pub live_reported_ms: std::collections::HashMap<i64, i64>,
 }
 
 pub type SharedRef = Rc<RefCell<Shared>>;
+
+/// A flight's live activity is reported to the flights list at most this often, ms.
+const LIVE_REPORT_MS: i64 = 5_000;
 
 /// Sources whose tracks the console draws.
 const SOURCES: [&str; 2] = ["tracker", "autopilot"];
@@ -206,6 +211,19 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
             source,
             fix,
         } => {
+            let now = js_sys::Date::now() as i64;
+            let report = {
+                let mut s = shared.borrow_mut();
+                let last = s.live_reported_ms.get(&flight_id).copied();
+                let due = last.is_none_or(|t| now - t >= LIVE_REPORT_MS);
+                if due {
+                    s.live_reported_ms.insert(flight_id, now);
+                }
+                due
+            };
+            if report {
+                dispatch.dispatch(Action::LiveSeen(flight_id, now));
+            }
             let reload = {
                 let mut s = shared.borrow_mut();
                 if s.loading {

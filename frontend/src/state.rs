@@ -48,6 +48,8 @@ pub struct Ui {
     pub tiles: String,
     pub connected: bool,
     pub flights: Vec<Flight>,
+    /// (flight id, page time ms) of the last live fix seen per flight.
+    pub live_seen: Vec<(i64, i64)>,
     /// Follow the newest flight (true) or stay on the one picked in the list.
     pub follow_newest: bool,
     pub flight_id: Option<i64>,
@@ -81,7 +83,28 @@ pub struct Ui {
     pub server_check: Option<Result<crate::server_check::ServerCheck, String>>,
 }
 
+/// A flight counts as live while fixes arrived within this long, ms.
+pub const LIVE_WINDOW_MS: i64 = 30_000;
+
 impl Ui {
+    /// "live", "replay" or "" for a flight in the list: live fixes within the last
+    /// `LIVE_WINDOW_MS`, and a replay of it playing.
+    pub fn flight_activity(&self, flight_id: i64) -> &'static str {
+        let recent = self
+            .live_seen
+            .iter()
+            .any(|(id, t)| *id == flight_id && self.now_ms - t < LIVE_WINDOW_MS);
+        let replaying = self
+            .replay
+            .as_ref()
+            .is_some_and(|r| r.flight_id == flight_id && r.playing);
+        match (recent, replaying) {
+            (_, true) => "replay",
+            (true, false) => "live",
+            _ => "",
+        }
+    }
+
     /// The console as it opens at `now_ms`: the example plan launching at the next whole
     /// hour, and the token kept from earlier in the session.
     pub fn opening(now_ms: i64, token: Option<String>) -> Self {
@@ -110,6 +133,7 @@ impl Default for Ui {
             tiles: String::new(),
             connected: false,
             flights: Vec::new(),
+            live_seen: Vec::new(),
             follow_newest: true,
             flight_id: None,
             fixes: 0,
@@ -148,6 +172,7 @@ pub enum Action {
     MapReady(String),
     Connected(bool),
     Flights(Vec<Flight>),
+    LiveSeen(i64, i64),
     Select(i64),
     FollowNewest,
     Shown(i64),
@@ -220,6 +245,10 @@ impl Reducible for Ui {
             }
             Action::Connected(c) => s.connected = c,
             Action::Flights(f) => s.flights = f,
+            Action::LiveSeen(id, t) => match s.live_seen.iter_mut().find(|x| x.0 == id) {
+                Some(x) => x.1 = t,
+                None => s.live_seen.push((id, t)),
+            },
             Action::Select(id) => {
                 s.follow_newest = false;
                 s.flight_id = Some(id);
@@ -400,6 +429,27 @@ mod tests {
         let ui = act(ui, Action::Event(event(1, 3)));
         let ui = act(ui, Action::Event(event(2, 4)));
         assert_eq!(ui.events.len(), 1);
+    }
+
+    #[test]
+    fn a_flight_with_recent_fixes_is_live_and_a_replayed_one_says_so() {
+        let mut ui = act(Ui::default(), Action::LiveSeen(2, 100_000));
+        ui.now_ms = 110_000;
+        assert_eq!(ui.flight_activity(2), "live");
+        assert_eq!(ui.flight_activity(1), "");
+        ui.now_ms = 100_000 + LIVE_WINDOW_MS;
+        assert_eq!(ui.flight_activity(2), "");
+        let ui = act(
+            ui,
+            Action::Replay(ReplayState {
+                flight_id: 2,
+                playing: true,
+                speed: 10.0,
+                position_ms: 0,
+                duration_ms: 1000,
+            }),
+        );
+        assert_eq!(ui.flight_activity(2), "replay");
     }
 
     #[test]

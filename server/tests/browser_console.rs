@@ -112,6 +112,15 @@ async fn console_map_follows_the_tracker_live() {
         "the track polyline has all 8 fixes: {d}"
     );
 
+    // The flights list marks the flight as live.
+    wait_for(Duration::from_secs(5), "the flight marked live", || async {
+        let n = browser
+            .js("return document.querySelectorAll('li.flight .activity.live').length;")
+            .await;
+        (n == 1).then_some(())
+    })
+    .await;
+
     let shot = browser.screenshot("console-live-track.png").await;
     println!("console: screenshot {}", shot.display());
     browser.close().await;

@@ -151,6 +151,14 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         "console: replay grew the track from {} to {} fixes",
         early["fixes"], later["fixes"]
     );
+    let badge = browser
+        .js("return [...document.querySelectorAll('li.flight .activity')].map(b => b.textContent);")
+        .await;
+    assert_eq!(
+        badge,
+        serde_json::json!(["replay"]),
+        "the list shows the replay"
+    );
     let shot = browser.screenshot("console-replay.png").await;
     println!("console: screenshot {}", shot.display());
 

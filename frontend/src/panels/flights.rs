@@ -127,6 +127,9 @@ pub fn view(
                         <li class={classes!("flight", current.then_some("current"))} data-flight={f.id.to_string()}
                             onclick={move |_| s.emit(Some(id))}>
                             { format!("#{} {} ({} fixes)", f.id, f.name, f.fix_count) }
+                            if !ui.flight_activity(f.id).is_empty() {
+                                <span class={classes!("activity", ui.flight_activity(f.id))}>{ ui.flight_activity(f.id) }</span>
+                            }
                         </li>
                     }
                 }) }
