@@ -130,19 +130,13 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     }
     for (source, from_ms, fixes) in tracks {
         let refill = from_ms.is_some();
-        let merged = if source == "tracker" {
-            let last = s.tracker.last().map_or(i64::MIN, |f| f.time_ms);
-            let mut all = if refill {
-                s.tracker.clone()
-            } else {
-                Vec::new()
-            };
-            all.extend(fixes.into_iter().filter(|f| !refill || f.time_ms > last));
-            s.tracker = all.clone();
-            all
-        } else {
-            fixes
+        let merged = match (source, refill) {
+            ("tracker", true) => refilled(&s.tracker, fixes),
+            _ => fixes,
         };
+        if source == "tracker" {
+            s.tracker = merged.clone();
+        }
         if let Some(m) = s.map.as_mut() {
             if !merged.is_empty() {
                 m.set_track(source, merged, new_flight);
@@ -168,6 +162,15 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         ));
     }
     publish(&s, &dispatch, true);
+}
+
+/// The shown fixes followed by the fetched ones that are newer than the last shown: what
+/// a reconnect missed, without duplicating what arrived live meanwhile.
+pub fn refilled(shown: &[Fix], fetched: Vec<Fix>) -> Vec<Fix> {
+    let last = shown.last().map_or(i64::MIN, |f| f.time_ms);
+    let mut all = shown.to_vec();
+    all.extend(fetched.into_iter().filter(|f| f.time_ms > last));
+    all
 }
 
 /// Draws one live fix of the shown flight (newer than what is drawn).
@@ -275,5 +278,35 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
             }
             dispatch.dispatch(Action::Job(job));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fix(t_s: i64) -> Fix {
+        Fix {
+            time_ms: t_s * 1000,
+            lat_deg: 39.6,
+            lon_deg: -104.0,
+            alt_m: Some(1600.0),
+            course_deg: None,
+            speed_mps: None,
+        }
+    }
+
+    #[test]
+    fn a_refill_appends_only_what_the_console_missed() {
+        let shown = vec![fix(1), fix(2), fix(3)];
+        // The server answers from the last shown fix on (it may repeat it).
+        let all = refilled(&shown, vec![fix(3), fix(4), fix(5)]);
+        let times: Vec<i64> = all.iter().map(|f| f.time_ms / 1000).collect();
+        assert_eq!(times, [1, 2, 3, 4, 5]);
+    }
+
+    #[test]
+    fn a_refill_of_an_empty_track_takes_everything() {
+        assert_eq!(refilled(&[], vec![fix(7), fix(8)]).len(), 2);
     }
 }
