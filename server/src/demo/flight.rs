@@ -30,8 +30,9 @@ const BURST_ALT_M: f64 = 14_000.0;
 /// Sea-level terminal velocity of the thesis's payload (12 lb, Cd 0.8, 0.5 ft²): 160.57 ft/s.
 const FREE_FALL_SL_MPS: f64 = 160.57 * 0.3048;
 const RHO0: f64 = 1.225;
-/// Time on the pad before release, so the autopilot sets its home from the first fixes.
-const PAD_S: f64 = 30.0;
+/// Time on the pad before launch: the autopilot sets its home from the first fixes, and the
+/// team has time to upload a mission while it is in PRELAUNCH (30 s at the default 20×).
+const PAD_S: f64 = 600.0;
 const STEP_S: f64 = 0.1;
 /// The vehicle's main loop runs this often (the AVR loop spins much faster; 50 Hz is plenty).
 const TICK_MS: u32 = 20;
