@@ -23,6 +23,9 @@ use crate::tiles::{TileSource, OFFLINE_TEMPLATE, TRANSPARENT_PIXEL};
 /// Where the map looks before anything is drawn (the EOSS launch site, Colorado).
 const START_VIEW: (f64, f64, f64) = (39.62, -104.04, 12.0);
 
+/// Shortest interval between replans while the target or launch is being dragged, ms.
+const DRAG_REPLAN_MS: f64 = 100.0;
+
 /// Zoom at which a newly shown flight is followed (~30 m per pixel).
 const FOLLOW_ZOOM: f64 = 12.0;
 
@@ -197,9 +200,24 @@ impl MapView {
         target.set_z_index_offset(1000.0);
         launch.set_z_index_offset(1000.0);
         for (m, cb) in [
-            (&target, Box::new(on_target) as Box<dyn Fn(f64, f64)>),
-            (&launch, Box::new(on_launch)),
+            (
+                &target,
+                std::rc::Rc::new(on_target) as std::rc::Rc<dyn Fn(f64, f64)>,
+            ),
+            (&launch, std::rc::Rc::new(on_launch)),
         ] {
+            // Replanning takes milliseconds: report the position while dragging too
+            // (at most every DRAG_REPLAN_MS), and always where the drag ends.
+            let last_ms = std::rc::Rc::new(std::cell::Cell::new(f64::NEG_INFINITY));
+            let (marker, during, at) = (m.clone(), cb.clone(), last_ms.clone());
+            m.on_drag(Box::new(move |_| {
+                let now = js_sys::Date::now();
+                if now - at.get() >= DRAG_REPLAN_MS {
+                    at.set(now);
+                    let p = marker.get_lat_lng();
+                    during(p.lat(), p.lng());
+                }
+            }));
             let marker = m.clone();
             m.on_drag_end(Box::new(move |_| {
                 let p = marker.get_lat_lng();
