@@ -9,13 +9,6 @@ use homeward_wire::{ApiError, Flight, Track};
 use reqwest::StatusCode;
 use support::{epoch, wait_for, FakeSerial, Server};
 
-fn token(server: &Server) -> String {
-    std::fs::read_to_string(server.data_dir.join("token"))
-        .unwrap()
-        .trim()
-        .to_string()
-}
-
 async fn error_of(resp: reqwest::Response) -> (StatusCode, String) {
     let status = resp.status();
     let body: ApiError = resp.json().await.expect("errors are JSON");
@@ -52,7 +45,7 @@ async fn flights_are_created_renamed_and_hidden_only_with_the_token() {
     .await;
     assert_eq!(status, StatusCode::UNAUTHORIZED);
 
-    let t = token(&server);
+    let t = server.token();
     let resp = http
         .post(server.url("/api/flights"))
         .bearer_auth(&t)
@@ -116,7 +109,7 @@ async fn flights_are_created_renamed_and_hidden_only_with_the_token() {
         .unwrap();
     let new_token = rotated["token"].as_str().unwrap();
     assert_ne!(new_token, t);
-    assert_eq!(token(&server), new_token, "stored in the data folder");
+    assert_eq!(server.token(), new_token, "stored in the data folder");
     let (status, _) = error_of(
         http.post(server.url("/api/flights"))
             .bearer_auth(&t)
@@ -135,7 +128,7 @@ async fn bad_input_gets_a_4xx_that_names_the_field() {
     let tracker = FakeSerial::new();
     let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
     let http = reqwest::Client::new();
-    let t = token(&server);
+    let t = server.token();
     let post = |body: &str| {
         http.post(server.url("/api/flights"))
             .bearer_auth(&t)

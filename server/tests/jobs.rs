@@ -9,13 +9,6 @@ use futures_util::StreamExt;
 use homeward_wire::{ApiError, JobProgress, LiveMessage};
 use support::{FakeSerial, Server};
 
-fn token(server: &Server) -> String {
-    std::fs::read_to_string(server.data_dir.join("token"))
-        .unwrap()
-        .trim()
-        .to_string()
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_cancelled() {
     let dir = tempfile::tempdir().unwrap();
@@ -33,7 +26,7 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
     assert_eq!(resp.status(), 401);
     let resp = http
         .post(&url)
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&serde_json::json!({ "runs": 0 }))
         .send()
         .await
@@ -51,7 +44,7 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
         .unwrap();
     let resp = http
         .post(&url)
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&serde_json::json!({ "runs": 100, "seed": 7 }))
         .send()
         .await
@@ -99,7 +92,7 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
 
     let resp = http
         .post(&url)
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&serde_json::json!({ "runs": 20000 }))
         .send()
         .await
@@ -107,7 +100,7 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
     let long: JobProgress = resp.json().await.unwrap();
     let resp = http
         .delete(server.url(&format!("/api/jobs/{}", long.job_id)))
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .send()
         .await
         .unwrap();

@@ -16,6 +16,7 @@ use homeward_server::demo::open_pty;
 use homeward_server::vehicle::FrameSplitter;
 use homeward_wire::{LiveMessage, MissionResult, Waypoint};
 use nix::fcntl::{fcntl, FcntlArg, OFlag};
+use support::vehicle::Dice;
 use support::{repo_root, FakeSerial, Server};
 
 fn artifact(name: &str) -> std::path::PathBuf {
@@ -26,17 +27,6 @@ fn artifact(name: &str) -> std::path::PathBuf {
         p.display()
     );
     p
-}
-
-/// Deterministic drops (xorshift).
-struct Dice(u64);
-impl Dice {
-    fn drop(&mut self, share: f64) -> bool {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 % 10_000) as f64 / 10_000.0 < share
-    }
 }
 
 #[tokio::test(flavor = "multi_thread")]

@@ -12,13 +12,6 @@ use homeward_wire::{ApiError, Flight, FlightEvent, LiveMessage, MissionResult, W
 use support::vehicle::LossyVehicle;
 use support::{wait_for, FakeSerial, Server};
 
-fn token(server: &Server) -> String {
-    std::fs::read_to_string(server.data_dir.join("token"))
-        .unwrap()
-        .trim()
-        .to_string()
-}
-
 fn mission() -> Vec<Waypoint> {
     (0..6)
         .map(|i| Waypoint {
@@ -69,7 +62,7 @@ async fn mission_reaches_the_autopilot_through_a_link_dropping_a_fifth_of_the_fr
 
     let resp = http
         .post(&url)
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&body)
         .send()
         .await
@@ -147,7 +140,7 @@ async fn an_invalid_waypoint_is_refused_naming_it_and_nothing_is_sent() {
     wps[2].lon_deg = 200.0;
     let resp = reqwest::Client::new()
         .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&serde_json::json!({ "waypoints": wps }))
         .send()
         .await
@@ -186,7 +179,7 @@ async fn upload_is_refused_while_the_autopilot_link_is_silent() {
     .await;
     let resp = http
         .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(token(&server))
+        .bearer_auth(server.token())
         .json(&serde_json::json!({ "waypoints": mission() }))
         .send()
         .await

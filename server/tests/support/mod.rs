@@ -57,6 +57,14 @@ impl Server {
         }
     }
 
+    /// The access token the server created in its data folder.
+    pub fn token(&self) -> String {
+        std::fs::read_to_string(self.data_dir.join("token"))
+            .expect("token file")
+            .trim()
+            .to_string()
+    }
+
     pub fn url(&self, path: &str) -> String {
         format!("{}{}", self.base, path)
     }

@@ -23,10 +23,10 @@ pub struct LossyVehicle {
 }
 
 /// Deterministic drop decisions (xorshift), so a failing run can be repeated exactly.
-struct Dice(u64);
+pub struct Dice(pub u64);
 
 impl Dice {
-    fn drop(&mut self, share: f64) -> bool {
+    pub fn drop(&mut self, share: f64) -> bool {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
