@@ -70,6 +70,17 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         t0.elapsed().as_millis()
     );
     assert!(loaded["drawn"].as_u64().unwrap() <= 4000);
+    // The charts: the altitude profile of the whole flight, and the winds measured on its
+    // ascent beside the forecast.
+    let charts = browser
+        .js("const a = document.getElementById('alt-chart'), w = document.getElementById('wind-chart'); \
+             return { alt: +a.dataset.points, measured: +w.dataset.measured, forecast: +w.dataset.forecast };")
+        .await;
+    assert!(charts["alt"].as_u64().unwrap() > 100, "{charts}");
+    // ~26 km of ascent in 250 m bins.
+    assert!(charts["measured"].as_u64().unwrap() > 50, "{charts}");
+    assert!(charts["forecast"].as_u64().unwrap() > 0, "{charts}");
+
     // Launch, burst and landing marked on the seek bar.
     let marks = wait_for(
         Duration::from_secs(5),
