@@ -3,8 +3,8 @@
 
 use gloo_net::http::{Request, Response};
 use homeward_wire::{
-    ApiError, ConsoleConfig, Flight, FlightEvent, MissionRequest, MissionResult, ReplayControl,
-    ReplayState, Track,
+    ApiError, ConsoleConfig, Flight, FlightEvent, ImportSummary, MissionRequest, MissionResult,
+    ReplayControl, ReplayState, Track,
 };
 use serde::de::DeserializeOwned;
 
@@ -115,6 +115,21 @@ pub async fn plan(
 ) -> Result<serde_json::Value, ApiFailure> {
     let body = serde_json::json!({ "scenario_toml": scenario_toml, "wind_file": wind_file });
     post("/api/plan", &body, token).await
+}
+
+/// Uploads a recorded flight (NMEA log, tlog, CSV or GeoJSON export; the server tells
+/// which from the content) as a new flight named `name`.
+pub async fn import(
+    name: &str,
+    file: web_sys::File,
+    token: &str,
+) -> Result<ImportSummary, ApiFailure> {
+    let req = Request::post("/api/imports")
+        .query([("name", name)])
+        .header("Authorization", &format!("Bearer {token}"))
+        .body(wasm_bindgen::JsValue::from(file))
+        .map_err(net)?;
+    decode(req.send().await.map_err(net)?).await
 }
 
 /// Link of an export file.

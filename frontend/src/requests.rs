@@ -114,3 +114,32 @@ pub fn upload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
         dispatch.dispatch(Action::UploadDone(r));
     });
 }
+
+/// Imports a recorded flight file and shows it (`select` loads the new flight).
+pub fn import_flight(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    file: web_sys::File,
+    select: Callback<Option<i64>>,
+) {
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let name = file.name();
+        match api::import(&name, file, &token).await {
+            Ok(summary) => {
+                dispatch.dispatch(Action::Notice(format!(
+                    "imported {name}: {} fixes as flight {}",
+                    summary.fixes, summary.flight_id
+                )));
+                select.emit(Some(summary.flight_id));
+            }
+            Err(e) => {
+                let m = failed(e, &dispatch);
+                dispatch.dispatch(Action::Notice(format!("import: {m}")));
+            }
+        }
+    });
+}

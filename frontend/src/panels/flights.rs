@@ -7,7 +7,7 @@ use yew::prelude::*;
 use crate::api::export_url;
 use crate::flight_feed::SharedRef;
 use crate::replay_marks::{marks, seek_position_ms};
-use crate::requests::replay;
+use crate::requests::{import_flight, replay};
 use crate::state::{Action, Ui};
 use crate::units;
 
@@ -113,11 +113,22 @@ pub fn view(
         let s = select.clone();
         move |_| s.emit(None)
     };
+    let on_import = {
+        let (ui, d, s) = (ui.clone(), dispatch.clone(), select.clone());
+        Callback::from(move |e: Event| {
+            let input = e.target_unchecked_into::<web_sys::HtmlInputElement>();
+            if let Some(file) = input.files().and_then(|f| f.get(0)) {
+                import_flight(&ui, &d, file, s.clone());
+            }
+        })
+    };
     html! {
         <details id="flights" open=true>
             <summary>{"Flights"}</summary>
             <label><input type="checkbox" id="follow-newest" checked={ui.follow_newest} onchange={newest} />
                 {"follow the newest (live)"}</label>
+            <label class="import">{"Import a recorded flight: "}
+                <input type="file" id="import-file" onchange={on_import} /></label>
             <ul class="flight-list">
                 { for ui.flights.iter().rev().map(|f| {
                     let s = select.clone();
