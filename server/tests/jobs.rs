@@ -125,3 +125,69 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
     .unwrap();
     assert_eq!(ended.state, "cancelled");
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_six_dof_run_of_the_thesis_parafoil_comes_back_as_a_csv_time_history() {
+    let dir = tempfile::tempdir().unwrap();
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let http = reqwest::Client::new();
+    let url = server.url("/api/jobs/simulate");
+    let bad = serde_json::json!({ "airframe": "thesis-parafoil", "inputs": ["da:0.1:1"] });
+    let resp = http
+        .post(&url)
+        .bearer_auth(server.token())
+        .json(&bad)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 400);
+    assert!(resp
+        .json::<ApiError>()
+        .await
+        .unwrap()
+        .message
+        .starts_with("inputs:"));
+
+    let body = serde_json::json!({ "airframe": "thesis-parafoil", "duration_s": 20.0, "inputs": ["da:0.1:1:2"] });
+    let resp = http
+        .post(&url)
+        .bearer_auth(server.token())
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 202);
+    let job: JobProgress = resp.json().await.unwrap();
+    let done = tokio::time::timeout(Duration::from_secs(60), async {
+        loop {
+            let j: JobProgress = http
+                .get(server.url(&format!("/api/jobs/{}", job.job_id)))
+                .send()
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap();
+            if j.state != "running" {
+                return j;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    })
+    .await
+    .unwrap();
+    assert_eq!(done.state, "done", "{}", done.message);
+    let csv = done.result.unwrap()["csv"].as_str().unwrap().to_string();
+    let header = csv.lines().next().unwrap();
+    for col in ["t", "alpha", "p", "r"] {
+        assert!(
+            header
+                .split(',')
+                .any(|c| c.trim() == col || c.trim().starts_with(&format!("{col}_"))),
+            "{col} in {header}"
+        );
+    }
+    // 20 s written every 0.1 s, plus the start.
+    assert_eq!(csv.lines().count() - 1, 201);
+}

@@ -23,6 +23,7 @@ const CHUNK: usize = 50;
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs/montecarlo", post(montecarlo))
+        .route("/jobs/simulate", post(simulate))
         .route("/jobs/{id}", get(one).delete(cancel))
 }
 
@@ -97,6 +98,109 @@ async fn montecarlo(
             }
             Ok(None) => job.report("cancelled", 0.0, "cancelled".into(), None),
             Err(e) => job.report("failed", 0.0, e, None),
+        }
+    });
+    Ok((StatusCode::ACCEPTED, Json(first)))
+}
+
+/// Longest 6-DOF run the API accepts, simulated seconds.
+const MAX_SIMULATE_S: f64 = 3600.0;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimulateJob {
+    /// `thesis-parafoil`, `navion`, or the text of an airframe TOML file.
+    airframe: String,
+    #[serde(default = "default_duration")]
+    duration_s: f64,
+    #[serde(default = "default_alt")]
+    alt_m: f64,
+    #[serde(default)]
+    heading_deg: f64,
+    /// Control pulses `CHANNEL:VALUE:START_S:END_S` (channel da, de or dr), e.g. `da:0.1:1:2`.
+    #[serde(default)]
+    inputs: Vec<String>,
+    #[serde(default = "default_step")]
+    step_s: f64,
+}
+
+fn default_duration() -> f64 {
+    60.0
+}
+fn default_alt() -> f64 {
+    1000.0
+}
+fn default_step() -> f64 {
+    0.01
+}
+
+/// `POST /api/jobs/simulate`: a 6-DOF time history (the CSV of `homeward simulate`) as a job.
+async fn simulate(
+    State(state): State<AppState>,
+    WithRejection(Json(req), _): WithRejection<Json<SimulateJob>, ApiError>,
+) -> Result<(StatusCode, Json<JobProgress>), ApiError> {
+    use homeward_planner::sim::airframe::{NAVION_TOML, THESIS_PARAFOIL_TOML};
+    use homeward_planner::sim::time_history::{
+        simulate_csv, ControlPulse, InitialCondition, SimulateRequest,
+    };
+    use homeward_planner::sim::{Airframe, SixDofOptions};
+    use homeward_planner::wind::ConstantWind;
+
+    if !(req.duration_s > 0.0 && req.duration_s <= MAX_SIMULATE_S) {
+        return Err(ApiError::bad_request(format!(
+            "duration_s must be in (0, {MAX_SIMULATE_S}], got {}",
+            req.duration_s
+        )));
+    }
+    if !(req.step_s > 0.0 && req.step_s <= 0.1) {
+        return Err(ApiError::bad_request(format!(
+            "step_s must be in (0, 0.1], got {}",
+            req.step_s
+        )));
+    }
+    let text = match req.airframe.as_str() {
+        "thesis-parafoil" => THESIS_PARAFOIL_TOML,
+        "navion" => NAVION_TOML,
+        other => other,
+    };
+    let airframe = Airframe::from_toml_str(text)
+        .map_err(|e| ApiError::bad_request(format!("airframe: {e}")))?;
+    let pulses = req
+        .inputs
+        .iter()
+        .map(|p| p.parse::<ControlPulse>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| ApiError::bad_request(format!("inputs: {e}")))?;
+    let sim = SimulateRequest {
+        initial: InitialCondition::Trim {
+            alt_m: req.alt_m,
+            heading_deg: req.heading_deg,
+        },
+        pulses,
+        duration_s: req.duration_s,
+        options: SixDofOptions {
+            step_s: req.step_s,
+            ..SixDofOptions::default()
+        },
+        every: ((0.1 / req.step_s).round() as usize).max(1),
+    };
+    let job = state.jobs.start("simulate", &state.hub);
+    let first = state
+        .jobs
+        .get(job.id)
+        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
+    tokio::task::spawn_blocking(move || {
+        match simulate_csv(&airframe, &sim, &ConstantWind::default()) {
+            Ok(csv) => {
+                let rows = csv.lines().count().saturating_sub(1);
+                job.report(
+                    "done",
+                    1.0,
+                    format!("{rows} rows of time history"),
+                    Some(serde_json::json!({ "csv": csv })),
+                )
+            }
+            Err(e) => job.report("failed", 0.0, format!("no initial condition: {e:?}"), None),
         }
     });
     Ok((StatusCode::ACCEPTED, Json(first)))
