@@ -89,23 +89,9 @@ fn tawhiri() -> Value {
     }})
 }
 
-/// The document served at `/api/openapi.json`.
-pub fn document() -> Value {
-    json!({
-        "openapi": "3.1.0",
-        "info": {
-            "title": "Homeward ground station API",
-            "version": env!("CARGO_PKG_VERSION"),
-            "description": "Flights, tracks, exports, replay, mission upload and the live WebSocket of the Homeward ground station. \
-                SI units, times in Unix milliseconds UTC. Errors are JSON {status, message}. Requests that change data need \
-                `Authorization: Bearer <token>` (the token file in the data folder); read-only requests need none."
-        },
-        "servers": [{"url": "/"}],
-        "tags": [
-            {"name": "flights"}, {"name": "exports"}, {"name": "replay"}, {"name": "mission"},
-            {"name": "planning"}, {"name": "live"}, {"name": "system"}
-        ],
-        "paths": {
+/// Every operation, by path. Two `json!` blocks: one would pass the macro's recursion limit.
+fn paths() -> Value {
+    let mut paths = json!({
             "/api/flights": {
                 "get": {"summary": "List flights", "tags": ["flights"],
                         "responses": {"200": list_of("Flights, oldest first", "Flight")}},
@@ -179,7 +165,9 @@ pub fn document() -> Value {
                                        "400": error("Invalid waypoint"), "401": error("Missing or wrong token"),
                                        "404": error("No such flight"),
                                        "409": error("No autopilot link, link down, or autopilot not in PRELAUNCH")}}
-            },
+            }
+    });
+    let more = json!({
             "/api/predict": {
                 "post": {"summary": "Predict a flight from a scenario: trajectory by stage, burst, deployment and landing",
                          "tags": ["planning"], "security": token(), "requestBody": body("PlanRequest"),
@@ -196,6 +184,39 @@ pub fn document() -> Value {
             },
             "/api/v1/": tawhiri(),
             "/api/v1": tawhiri(),
+            "/api/jobs/montecarlo": {
+                "post": {"summary": "Start a Monte Carlo ensemble of closed-loop guided descents; progress comes over /api/live as jobs",
+                         "tags": ["planning"], "security": token(),
+                         "requestBody": {"required": true, "content": {"application/json": {"schema": {"type": "object",
+                             "properties": {"runs": {"type": "integer", "minimum": 1, "maximum": 20000, "default": 200},
+                                            "seed": {"type": "integer", "minimum": 0, "default": 1}}}}}},
+                         "responses": {"202": ok("The job, running", "JobProgress"), "400": error("runs out of range"),
+                                       "401": error("Missing or wrong token")}}
+            },
+            "/api/jobs/simulate": {
+                "post": {"summary": "Start a 6-DOF simulation of an airframe with scripted control pulses; the CSV time history is the job's result",
+                         "tags": ["planning"], "security": token(),
+                         "requestBody": {"required": true, "content": {"application/json": {"schema": {"type": "object",
+                             "required": ["airframe"], "additionalProperties": false,
+                             "properties": {
+                                 "airframe": {"type": "string", "description": "`thesis-parafoil`, `navion`, or the text of an airframe TOML file"},
+                                 "duration_s": {"type": "number", "default": 60},
+                                 "alt_m": {"type": "number", "default": 1000},
+                                 "heading_deg": {"type": "number", "default": 0},
+                                 "inputs": {"type": "array", "items": {"type": "string"},
+                                            "description": "Control pulses CHANNEL:VALUE:START_S:END_S (channel da, de or dr), e.g. da:0.1:1:2"},
+                                 "step_s": {"type": "number", "default": 0.01}}}}}},
+                         "responses": {"202": ok("The job, running", "JobProgress"), "400": error("Bad airframe, input or duration"),
+                                       "401": error("Missing or wrong token")}}
+            },
+            "/api/jobs/{id}": {
+                "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}, "description": "Job id"}],
+                "get": {"summary": "A job's progress, and its result once done", "tags": ["planning"],
+                        "responses": {"200": ok("The job", "JobProgress"), "404": error("No such job")}},
+                "delete": {"summary": "Cancel a job", "tags": ["planning"], "security": token(),
+                           "responses": {"202": {"description": "Cancelling; the job reports `cancelled` over /api/live"},
+                                         "401": error("Missing or wrong token"), "404": error("No such job")}}
+            },
             "/api/live": {
                 "get": {"summary": "WebSocket of live messages (JSON text frames, LiveMessage tagged by `type`)",
                         "tags": ["live"],
@@ -220,7 +241,30 @@ pub fn document() -> Value {
                         "responses": {"200": {"description": "OpenAPI 3.1 document",
                                               "content": {"application/json": {"schema": {"type": "object"}}}}}}
             }
+    });
+    if let (Some(p), Value::Object(m)) = (paths.as_object_mut(), more) {
+        p.extend(m);
+    }
+    paths
+}
+
+/// The document served at `/api/openapi.json`.
+pub fn document() -> Value {
+    json!({
+        "openapi": "3.1.0",
+        "info": {
+            "title": "Homeward ground station API",
+            "version": env!("CARGO_PKG_VERSION"),
+            "description": "Flights, tracks, exports, replay, mission upload and the live WebSocket of the Homeward ground station. \
+                SI units, times in Unix milliseconds UTC. Errors are JSON {status, message}. Requests that change data need \
+                `Authorization: Bearer <token>` (the token file in the data folder); read-only requests need none."
         },
+        "servers": [{"url": "/"}],
+        "tags": [
+            {"name": "flights"}, {"name": "exports"}, {"name": "replay"}, {"name": "mission"},
+            {"name": "planning"}, {"name": "live"}, {"name": "system"}
+        ],
+        "paths": paths(),
         "components": {
             "securitySchemes": {"token": {"type": "http", "scheme": "bearer",
                                           "description": "The token in the data folder's `token` file"}},
