@@ -50,7 +50,7 @@ pub struct GuidanceInputs {
 pub struct GuidanceOutputs {
     /// Index of the active waypoint after sequencing.
     pub waypoint_index: u16,
-    /// The waypoint passed in this step (by capture or by altitude), if any.
+    /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
     /// Great-circle initial bearing to the active waypoint, [0, 360).
     pub bearing_deg: f32,
@@ -74,7 +74,7 @@ pub struct GuidanceOutputs {
 pub struct Nav {
     /// Index of the active waypoint after sequencing.
     pub waypoint_index: u16,
-    /// The waypoint passed in this step (by capture or by altitude), if any.
+    /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
     /// Great-circle initial bearing to the active waypoint, [0, 360).
     pub bearing_deg: f32,
@@ -135,16 +135,22 @@ impl Guidance {
             self.active = last;
         }
         let mut reached = None;
-        let mut l = leg(pos, &route[self.active as usize].pos);
-        while self.active < last {
-            let wp = &route[self.active as usize];
-            if l.distance_m > capture_m && alt_m >= wp.alt_m {
-                break;
+        // Waypoints passed by altitude need no geometry: skip them before computing a leg, so
+        // a step costs one great-circle leg plus one per waypoint captured on this fix.
+        let l = loop {
+            if self.active < last && alt_m < route[self.active as usize].alt_m {
+                reached = Some(self.active);
+                self.active += 1;
+                continue;
             }
-            reached = Some(self.active);
-            self.active += 1;
-            l = leg(pos, &route[self.active as usize].pos);
-        }
+            let l = leg(pos, &route[self.active as usize].pos);
+            if self.active < last && l.distance_m <= capture_m {
+                reached = Some(self.active);
+                self.active += 1;
+                continue;
+            }
+            break l;
+        };
         Nav {
             waypoint_index: self.active,
             reached,
@@ -447,6 +453,29 @@ mod tests {
         inp.alt_m = 1499.0;
         let out = Guidance::new().step(&inp, &route, &p);
         assert_eq!((out.waypoint_index, out.reached), (1, Some(0)));
+    }
+
+    #[test]
+    fn sinking_below_several_waypoint_altitudes_at_once_skips_them_all() {
+        let p = Params::defaults();
+        let wp = |alt_m| Waypoint {
+            pos: offset(target(), 5000.0, 0.0),
+            alt_m,
+        };
+        let route = [
+            wp(3000.0),
+            wp(2500.0),
+            wp(2000.0),
+            Waypoint {
+                pos: target(),
+                alt_m: 300.0,
+            },
+        ];
+        let mut inp = input(offset(target(), 0.0, -2000.0), 0.0, 0);
+        inp.alt_m = 1900.0;
+        let out = Guidance::new().step(&inp, &route, &p);
+        assert_eq!((out.waypoint_index, out.reached), (3, Some(2)));
+        assert!((out.bearing_deg - 90.0).abs() < 0.1, "{}", out.bearing_deg);
     }
 
     #[test]
