@@ -164,6 +164,51 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     publish(&s, &dispatch, true);
 }
 
+/// Shows the flight as it was at `cut_ms` (a replay starting or seeking): the tracks are
+/// cut there at once, then reloaded up to there from the API (a seek forward needs fixes
+/// the console had cut earlier); replayed fixes arriving meanwhile wait and are drawn after.
+pub async fn show_until(
+    shared: SharedRef,
+    dispatch: UseReducerDispatcher<Ui>,
+    flight_id: i64,
+    cut_ms: i64,
+) {
+    {
+        let mut s = shared.borrow_mut();
+        s.loading = true;
+        s.tracker.retain(|f| f.time_ms < cut_ms);
+        if let Some(m) = s.map.as_mut() {
+            m.truncate_tracks(cut_ms);
+        }
+    }
+    let mut tracks = Vec::new();
+    for source in SOURCES {
+        let mut fixes = api::track(flight_id, source, None, None)
+            .await
+            .map(|t| t.fixes)
+            .unwrap_or_default();
+        fixes.retain(|f| f.time_ms < cut_ms);
+        tracks.push((source, fixes));
+    }
+    let mut s = shared.borrow_mut();
+    s.loading = false;
+    if s.flight_id != Some(flight_id) {
+        return;
+    }
+    for (source, fixes) in tracks {
+        if source == "tracker" {
+            s.tracker = fixes.clone();
+        }
+        if let Some(m) = s.map.as_mut() {
+            m.set_track(source, fixes, false);
+        }
+    }
+    for (source, fix) in std::mem::take(&mut s.pending) {
+        apply_fix(&mut s, flight_id, &source, fix);
+    }
+    publish(&s, &dispatch, true);
+}
+
 /// The shown fixes followed by the fetched ones that are newer than the last shown: what
 /// a reconnect missed, without duplicating what arrived live meanwhile.
 pub fn refilled(shown: &[Fix], fetched: Vec<Fix>) -> Vec<Fix> {

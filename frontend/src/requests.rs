@@ -5,7 +5,7 @@ use homeward_wire::{MissionRequest, ReplayControl};
 use yew::prelude::*;
 
 use crate::api::{self, ApiFailure};
-use crate::flight_feed::{publish, SharedRef};
+use crate::flight_feed::{show_until, SharedRef};
 use crate::state::{Action, Ui};
 
 /// Keeps (or forgets) the token for the rest of the browser session.
@@ -59,18 +59,11 @@ pub fn replay(
     wasm_bindgen_futures::spawn_local(async move {
         match api::replay(id, &control, &token).await {
             Ok(r) => {
-                if restart {
-                    let mut s = shared.borrow_mut();
-                    if let Some(first) = s.flight_start_ms {
-                        let cut = first + r.position_ms;
-                        s.tracker.retain(|f| f.time_ms < cut);
-                        if let Some(m) = s.map.as_mut() {
-                            m.truncate_tracks(cut);
-                        }
-                        publish(&s, &dispatch, true);
-                    }
+                let first = shared.borrow().flight_start_ms;
+                dispatch.dispatch(Action::Replay(r.clone()));
+                if let (true, Some(first)) = (restart, first) {
+                    show_until(shared, dispatch, id, first + r.position_ms).await;
                 }
-                dispatch.dispatch(Action::Replay(r))
             }
             Err(e) => {
                 let m = failed(e, &dispatch);

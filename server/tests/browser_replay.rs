@@ -170,9 +170,6 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         serde_json::json!(["replay"]),
         "the list shows the replay"
     );
-    let shot = browser.screenshot("console-replay.png").await;
-    println!("console: screenshot {}", shot.display());
-
     browser
         .client
         .find(Locator::Id("replay-pause"))
@@ -189,5 +186,47 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         paused["fixes"], still["fixes"],
         "paused replay stops the track"
     );
+
+    // A click in the middle of the seek bar jumps to half way through the flight: the
+    // track is cut back to that point (about half the fixes) and grows again on play.
+    browser
+        .client
+        .find(Locator::Id("seek"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let total = loaded["fixes"].as_u64().unwrap();
+    let half = wait_for(Duration::from_secs(10), "the seek to half way", || async {
+        let v = browser.js(STATE).await;
+        let n = v["fixes"].as_u64().unwrap_or(0);
+        (n > total * 4 / 10 && n < total * 6 / 10).then_some(v)
+    })
+    .await;
+    browser
+        .client
+        .find(Locator::Id("replay-play"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    wait_for(
+        Duration::from_secs(20),
+        "the track growing after the seek",
+        || async {
+            let v = browser.js(STATE).await;
+            (v["fixes"].as_u64().unwrap_or(0) > half["fixes"].as_u64().unwrap() + 100).then_some(())
+        },
+    )
+    .await;
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let predicted = browser
+        .js("return document.querySelectorAll('path.hw-live-landing, path.hw-live-release, path.hw-live-region').length;")
+        .await;
+    println!("console: {predicted} live prediction shapes on the map after the seek");
+    let shot = browser.screenshot("console-replay.png").await;
+    println!("console: screenshot {}", shot.display());
     browser.close().await;
 }
