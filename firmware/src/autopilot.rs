@@ -30,6 +30,8 @@ pub enum Event {
     NoHome,
     HomeSet,
     MissionActive(u16),
+    /// Booted into a stored in-flight phase (the processor was reset mid-flight).
+    Resumed(Phase),
 }
 
 /// Small FIFO of events; the oldest is dropped when full (the link drains it every loop).
@@ -87,6 +89,8 @@ pub struct Autopilot {
     /// The home taken from the first fix still has to be written to EEPROM (done in `tick`,
     /// outside the timed guidance step: an EEPROM byte takes 3.4 ms).
     home_unsaved: bool,
+    /// The phase changed and must be stored (in `tick`, for the same reason as the home).
+    phase_unsaved: bool,
     last_nav: Option<GuidanceOutputs>,
     servo_us: u16,
     cutdown_until_ms: Option<u32>,
@@ -114,6 +118,7 @@ impl Autopilot {
             mission,
             home,
             home_unsaved: false,
+            phase_unsaved: false,
             last_nav: None,
             cutdown_until_ms: None,
             deploy_until_ms: None,
@@ -124,6 +129,15 @@ impl Autopilot {
             stale_events: 0,
             events: Events::new(),
         };
+        // A reset in flight must not start over in PRELAUNCH (which never deploys): continue
+        // in the stored phase. A flight that ended (LANDED) starts the next one afresh.
+        match storage::load_phase(e) {
+            Some(Phase::Prelaunch) | Some(Phase::Landed) | None => {}
+            Some(p) => {
+                ap.phases = PhaseMachine::resume(p, 0);
+                ap.events.push(Event::Resumed(p));
+            }
+        }
         ap.announce_route();
         ap
     }
@@ -254,6 +268,7 @@ impl Autopilot {
 
     fn on_transition(&mut self, t: Transition, now_ms: u32) {
         self.events.push(Event::Phase(t));
+        self.phase_unsaved = true;
         let relay_ms = (self.params.get(Param::RelayS) * 1000.0) as u32;
         match t.to {
             Phase::Release => self.cutdown_until_ms = Some(now_ms.wrapping_add(relay_ms)),
@@ -275,6 +290,10 @@ impl Autopilot {
             if let Some(h) = self.home {
                 storage::save_home(e, &h);
             }
+        }
+        if self.phase_unsaved {
+            self.phase_unsaved = false;
+            storage::save_phase(e, self.phases.phase());
         }
         let stale_ms = (self.params.get(Param::GpsStaleS) * 1000.0) as u32;
         let stale = matches!(self.last_fix_ms, Some(t) if now_ms.wrapping_sub(t) > stale_ms);
@@ -315,6 +334,20 @@ impl Autopilot {
     pub fn command_deploy(&mut self, now_ms: u32) -> bool {
         match self.phases.command_deploy(now_ms) {
             Some(t) => {
+                self.on_transition(t, now_ms);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Ground command: start over in PRELAUNCH (e.g. after a bench test left a flight phase
+    /// stored). False when already in PRELAUNCH.
+    pub fn command_prelaunch(&mut self, now_ms: u32) -> bool {
+        match self.phases.command_prelaunch(now_ms) {
+            Some(t) => {
+                self.cutdown_until_ms = None;
+                self.deploy_until_ms = None;
                 self.on_transition(t, now_ms);
                 true
             }
@@ -556,6 +589,34 @@ mod tests {
         // The same fault again is not reported twice.
         ap.on_gps_event(GpsEvent::Rejected(FixFault::FrozenAltitude));
         assert_eq!(ap.events.pop(), None);
+    }
+
+    #[test]
+    fn a_reset_mid_flight_resumes_the_stored_phase_and_says_so() {
+        let mut e = RamEeprom::default();
+        let mut ap = in_control(&mut e, 0.0);
+        ap.tick(13_500, &mut e); // stores the phase
+        let mut rebooted = Autopilot::boot(&mut e);
+        assert_eq!(rebooted.phase(), Phase::Control);
+        assert_eq!(rebooted.events.pop(), Some(Event::Resumed(Phase::Control)));
+    }
+
+    #[test]
+    fn after_landing_the_next_boot_starts_in_prelaunch() {
+        let mut e = RamEeprom::default();
+        storage::save_phase(&mut e, Phase::Landed);
+        assert_eq!(Autopilot::boot(&mut e).phase(), Phase::Prelaunch);
+    }
+
+    #[test]
+    fn the_prelaunch_command_clears_a_stored_flight_phase() {
+        let mut e = RamEeprom::default();
+        storage::save_phase(&mut e, Phase::FreeFall);
+        let mut ap = Autopilot::boot(&mut e);
+        assert_eq!(ap.phase(), Phase::FreeFall);
+        assert!(ap.command_prelaunch(100));
+        ap.tick(200, &mut e);
+        assert_eq!(Autopilot::boot(&mut e).phase(), Phase::Prelaunch);
     }
 
     #[test]

@@ -122,6 +122,32 @@ impl PhaseMachine {
         self.phase
     }
 
+    /// Continues in `phase` after a reset (timers restart; the launch altitude is unknown,
+    /// which only PRELAUNCH needs).
+    pub fn resume(phase: Phase, now_ms: u32) -> Self {
+        PhaseMachine {
+            phase,
+            entered_ms: now_ms,
+            ..PhaseMachine::new()
+        }
+    }
+
+    /// Ground command: back to PRELAUNCH for a new flight (clears a phase resumed after a
+    /// reset that did not end in LANDED). Returns the transition unless already there.
+    pub fn command_prelaunch(&mut self, now_ms: u32) -> Option<Transition> {
+        let from = self.phase;
+        if from == Phase::Prelaunch {
+            return None;
+        }
+        *self = PhaseMachine::new();
+        self.entered_ms = now_ms;
+        Some(Transition {
+            from,
+            to: Phase::Prelaunch,
+            reason: Reason::Command,
+        })
+    }
+
     fn go(&mut self, to: Phase, reason: Reason, now_ms: u32) -> Option<Transition> {
         let from = self.phase;
         self.phase = to;
@@ -426,6 +452,17 @@ mod tests {
         assert_eq!(m.command_cutdown(1), None);
         let t = m.command_deploy(2).unwrap();
         assert_eq!((t.to, t.reason), (Phase::Deploy, Reason::Command));
+    }
+
+    #[test]
+    fn a_ground_command_returns_any_phase_to_prelaunch() {
+        let mut m = PhaseMachine::resume(Phase::FreeFall, 0);
+        let t = m.command_prelaunch(5).unwrap();
+        assert_eq!(
+            (t.from, t.to, t.reason),
+            (Phase::FreeFall, Phase::Prelaunch, Reason::Command)
+        );
+        assert_eq!(m.command_prelaunch(6), None);
     }
 
     #[test]

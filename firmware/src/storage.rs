@@ -11,6 +11,7 @@
 //! |----------------|--------|
 //! | 0x000..0x0C0   | parameters: magic, version, count, f32 × count, CRC (room for 46) |
 //! | 0x0C0..0x0D1   | home point: magic, version, lat, lon, alt, CRC |
+//! | 0x0E0..0x0E5   | flight phase: magic, version, phase, CRC (resumed after a reset) |
 //! | 0x100..0x500   | mission slot A: header (8 B) + items (12 B each) |
 //! | 0x500..0x900   | mission slot B |
 
@@ -18,6 +19,7 @@ use crate::geo::GeoPoint;
 use crate::guidance::Waypoint;
 use crate::mavlink::crc::Crc16;
 use crate::params::{Params, COUNT};
+use crate::phase::Phase;
 
 /// Byte access to a 4 KiB EEPROM (the AVR's, or a RAM image on the host).
 pub trait Eeprom {
@@ -46,6 +48,7 @@ impl Eeprom for RamEeprom {
 
 const PARAMS_ADDR: u16 = 0x000;
 const HOME_ADDR: u16 = 0x0C0;
+const PHASE_ADDR: u16 = 0x0E0;
 /// Most parameters the record has room for.
 const PARAMS_MAX: usize = (HOME_ADDR - PARAMS_ADDR - 6) as usize / 4;
 const _: () = assert!(
@@ -61,6 +64,7 @@ pub const MAX_WAYPOINTS: usize = 48;
 
 const PARAMS_MAGIC: u16 = 0x5048; // "HP"
 const HOME_MAGIC: u16 = 0x4848; // "HH"
+const PHASE_MAGIC: u16 = 0x4650; // "PF"
 const MISSION_MAGIC: u16 = 0x4D48; // "HM"
 /// Bump when a record layout changes: older images are then ignored.
 const LAYOUT_VERSION: u8 = 1;
@@ -148,6 +152,26 @@ pub fn save_home<E: Eeprom>(e: &mut E, home: &Waypoint) {
     write_u16(e, HOME_ADDR, HOME_MAGIC);
     let crc = crc_range(e, HOME_ADDR, 3 + ITEM_LEN);
     write_u16(e, HOME_ADDR + 3 + ITEM_LEN, crc);
+}
+
+/// The flight phase stored at the last transition, if the record is valid.
+pub fn load_phase<E: Eeprom>(e: &mut E) -> Option<Phase> {
+    if read_u16(e, PHASE_ADDR) != PHASE_MAGIC
+        || e.read(PHASE_ADDR + 2) != LAYOUT_VERSION
+        || crc_range(e, PHASE_ADDR, 4) != read_u16(e, PHASE_ADDR + 4)
+    {
+        return None;
+    }
+    Phase::from_u8(e.read(PHASE_ADDR + 3))
+}
+
+/// Stores the flight phase (one changed byte and the CRC: about 10 ms on the AVR).
+pub fn save_phase<E: Eeprom>(e: &mut E, phase: Phase) {
+    write_u16(e, PHASE_ADDR, PHASE_MAGIC);
+    e.write(PHASE_ADDR + 2, LAYOUT_VERSION);
+    e.write(PHASE_ADDR + 3, phase as u8);
+    let crc = crc_range(e, PHASE_ADDR, 4);
+    write_u16(e, PHASE_ADDR + 4, crc);
 }
 
 fn read_item<E: Eeprom>(e: &mut E, addr: u16) -> Waypoint {
@@ -396,6 +420,16 @@ mod tests {
             4800.0,
             "unknown to the old record: default"
         );
+    }
+
+    #[test]
+    fn the_flight_phase_survives_a_reboot_and_a_corrupt_record_is_ignored() {
+        let mut e = RamEeprom::default();
+        assert_eq!(load_phase(&mut e), None);
+        save_phase(&mut e, Phase::FreeFall);
+        assert_eq!(load_phase(&mut e), Some(Phase::FreeFall));
+        e.0[PHASE_ADDR as usize + 3] = Phase::Deploy as u8;
+        assert_eq!(load_phase(&mut e), None, "CRC no longer matches");
     }
 
     #[test]

@@ -6,7 +6,7 @@ mod support;
 
 use homeward_firmware::geo::GeoPoint;
 use homeward_firmware::guidance::Waypoint;
-use support::nmea::{gps_file, offset, Track};
+use support::nmea::{gps_file, offset, Sample, Track};
 use support::*;
 
 const LAT0: f64 = 36.132332;
@@ -532,5 +532,90 @@ fn passing_a_waypoint_sequences_to_the_next_and_steers_for_it() {
             "{chip}: heading for wp0 gave {before} µs"
         );
         assert_eq!(after, 2000, "{chip}: wp1 is 90° right: full right turn");
+    }
+}
+
+#[test]
+fn a_reset_during_free_fall_resumes_it_and_still_deploys_at_the_deployment_altitude() {
+    let mut params = quick_flight_params();
+    params
+        .set(homeward_firmware::params::Param::CutAltM, 30_000.0)
+        .expect("in range");
+    let image = eeprom_image(&params, None, &[]);
+    let track = Track::start(LAT0, LON0, 100.0)
+        .fly(2, 0.0, 0.0, 0.0)
+        .until_alt(1200.0, 100.0, 0.0, 5.0)
+        .until_alt(450.0, -50.0, 0.0, 5.0);
+    let t_peak = track
+        .samples
+        .iter()
+        .max_by(|a, b| a.alt_m.total_cmp(&b.alt_m))
+        .expect("peak")
+        .t_s;
+    // Power is lost 7 s after the burst (FREE_FALL since about 4 s) and comes back at once.
+    let t_reset = t_peak + 7.0;
+    let (before, after): (Vec<Sample>, Vec<Sample>) =
+        track.samples.iter().partition(|s| s.t_s < t_reset);
+    let after: Vec<_> = after
+        .into_iter()
+        .map(|s| Sample {
+            t_s: s.t_s - t_reset,
+            ..s
+        })
+        .collect();
+    let t_deploy = after
+        .iter()
+        .find(|s| s.alt_m <= 500.0)
+        .expect("deploys")
+        .t_s;
+    for chip in CHIPS {
+        let dir = scratch(&format!("reset-{chip}"));
+        let ee_in = write_file(&dir, "eeprom-in.bin", &image.0);
+        let ee_mid = dir.join("eeprom-mid.bin").to_string_lossy().into_owned();
+        let gps1 = write_file(&dir, "gps1.txt", gps_file(&before).as_bytes());
+        let first = run_harness(
+            chip,
+            t_reset,
+            &[
+                "--gps",
+                &gps1,
+                "--eeprom-in",
+                &ee_in,
+                "--eeprom-out",
+                &ee_mid,
+            ],
+        );
+        assert!(
+            pin_edges(&first, "deploy").iter().all(|e| e.1 == 0),
+            "{chip}: deployed before the reset"
+        );
+
+        let gps2 = write_file(&dir, "gps2.txt", gps_file(&after).as_bytes());
+        let log = dir.join("link.log");
+        let log_s = log.to_string_lossy().into_owned();
+        let second = run_harness(
+            chip,
+            after.last().expect("samples").t_s + 1.5,
+            &["--gps", &gps2, "--eeprom-in", &ee_mid, "--link-log", &log_s],
+        );
+        let (msgs, _) = decode_link_log(&log);
+        let texts: Vec<String> = status_texts(&msgs).into_iter().map(|(_, t)| t).collect();
+        assert!(
+            texts.iter().any(|t| t == "RESUMED FREE_FALL after a reset"),
+            "{chip}: {texts:?}"
+        );
+        let t_dep = pin_edges(&second, "deploy")
+            .iter()
+            .find(|e| e.1 == 1)
+            .map(|e| e.0)
+            .unwrap_or_else(|| panic!("{chip}: no deploy after the reset: {texts:?}"));
+        assert!(
+            (t_deploy..t_deploy + 1.0).contains(&t_dep),
+            "{chip}: deploy at {t_dep:.2} s, fix at {t_deploy} s"
+        );
+        assert!(
+            pin_edges(&second, "cutdown").iter().all(|e| e.1 == 0),
+            "{chip}: cut-down fired again"
+        );
     }
 }

@@ -33,6 +33,7 @@ pub struct LinkCounters {
 }
 
 /// MAV_CMD ids we answer.
+pub const MAV_CMD_DO_SET_MODE: u16 = 176;
 pub const MAV_CMD_DO_SET_HOME: u16 = 179;
 pub const MAV_CMD_DO_SET_RELAY: u16 = 181;
 pub const MAV_CMD_DO_FLIGHTTERMINATION: u16 = 185;
@@ -171,6 +172,11 @@ impl Link {
             MAV_CMD_DO_PARACHUTE if m.param[0] == PARACHUTE_RELEASE => {
                 ok(ap.command_deploy(now_ms))
             }
+            // Custom mode 0 = PRELAUNCH is the only mode a ground station may set.
+            MAV_CMD_DO_SET_MODE if m.param[0] as u8 & 1 == 1 && m.param[1] == 0.0 => {
+                ok(ap.command_prelaunch(now_ms))
+            }
+            MAV_CMD_DO_SET_MODE => MAV_RESULT_DENIED,
             MAV_CMD_DO_SET_RELAY => {
                 let relay = match m.param[0] as i32 {
                     0 => Relay::Cutdown,
@@ -285,6 +291,10 @@ impl Link {
                 &[b"NO MISSION, NO HOME: home = first fix"],
             ),
             Event::HomeSet => text(MAV_SEVERITY_INFO, &[b"HOME SET"]),
+            Event::Resumed(p) => text(
+                MAV_SEVERITY_WARNING,
+                &[b"RESUMED ", p.name().as_bytes(), b" after a reset"],
+            ),
             Event::MissionActive(n) => {
                 let mut digits = [0u8; 5];
                 text(

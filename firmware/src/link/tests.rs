@@ -445,6 +445,31 @@ fn set_home_command_stores_the_home_point() {
 }
 
 #[test]
+fn set_mode_prelaunch_resets_the_phase_and_other_modes_are_denied() {
+    let mut b = Bench::new();
+    b.gcs_send(
+        &cmd(
+            MAV_CMD_DO_FLIGHTTERMINATION,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+        0,
+    );
+    b.sent();
+    b.gcs_send(
+        &cmd(MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        10,
+    );
+    assert_eq!(of::<CommandAck>(&b.sent())[0].result, MAV_RESULT_DENIED);
+    b.gcs_send(
+        &cmd(MAV_CMD_DO_SET_MODE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        20,
+    );
+    assert_eq!(of::<CommandAck>(&b.sent())[0].result, MAV_RESULT_ACCEPTED);
+    assert_eq!(b.ap.phase(), Phase::Prelaunch);
+    assert!(!b.ap.outputs(30).cutdown_relay, "the relay is released too");
+}
+
+#[test]
 fn unknown_commands_are_unsupported() {
     let mut b = Bench::new();
     b.gcs_send(&cmd(400, [0.0; 7]), 0);
