@@ -167,11 +167,15 @@ impl SixDof {
         let airspeed = va.norm();
         let aero_on = self.options.aerodynamics && airspeed > MIN_AIRSPEED_MPS;
         let qbar_s = 0.5 * rho * airspeed * airspeed * af.geometry.area_m2;
+        let flow0 = flow_of(va, omega, 0.0);
         let loads = |alpha_dot_rps: f64| {
             if !aero_on {
                 return (Vec3::ZERO, Vec3::ZERO);
             }
-            let flow = flow_of(va, omega, alpha_dot_rps);
+            let flow = FlowState {
+                alpha_dot_rps,
+                ..flow0
+            };
             let c = coefficients(&af.aero, &af.geometry, &flow, &self.controls);
             let g = &af.geometry;
             (
