@@ -221,11 +221,22 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         },
     )
     .await;
-    tokio::time::sleep(Duration::from_millis(1500)).await;
-    let predicted = browser
-        .js("return document.querySelectorAll('path.hw-live-landing, path.hw-live-release, path.hw-live-region').length;")
+    // During the ascent the server predicts where it lands, and where it would land if
+    // released now: both drawn on the live prediction layer.
+    let predicted =
+        wait_for(
+            Duration::from_secs(15),
+            "live predictions on the map",
+            || async {
+                let v = browser
+            .js("return { landing: document.querySelectorAll('path.hw-live-landing').length, \
+                          release: document.querySelectorAll('path.hw-live-release').length };")
+            .await;
+                (v["landing"] == 1 && v["release"] == 1).then_some(v)
+            },
+        )
         .await;
-    println!("console: {predicted} live prediction shapes on the map after the seek");
+    println!("console: live prediction markers {predicted}");
     let shot = browser.screenshot("console-replay.png").await;
     println!("console: screenshot {}", shot.display());
     browser.close().await;
