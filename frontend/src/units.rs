@@ -5,6 +5,8 @@
 pub const M_PER_FT: f64 = 0.3048;
 /// Statute mile, m.
 pub const M_PER_MI: f64 = 1609.344;
+/// Avoirdupois pound, kg.
+pub const KG_PER_LB: f64 = 0.453_592_37;
 /// Miles per hour, m/s.
 pub const MPS_PER_MPH: f64 = 0.44704;
 
@@ -60,6 +62,44 @@ impl Units {
         match self {
             Units::Metric => mps,
             Units::Imperial => mps / MPS_PER_MPH,
+        }
+    }
+}
+
+/// What an input field holds, for showing its SI value in the chosen units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    Deg,
+    /// Altitudes and short distances: m or ft.
+    Length,
+    /// Horizontal speeds: m/s or mph.
+    Speed,
+    /// Vertical speeds: m/s or ft/s.
+    Rate,
+    /// Masses: kg or lb.
+    Mass,
+    /// Areas: m² or ft².
+    Area,
+    /// The same in both systems, with this unit label.
+    Plain(&'static str),
+}
+
+impl Quantity {
+    /// SI units in one display unit, and the display unit's label.
+    pub fn si_per_unit(self, units: Units) -> (f64, &'static str) {
+        match (self, units) {
+            (Quantity::Deg, _) => (1.0, "°"),
+            (Quantity::Length, Units::Metric) => (1.0, "m"),
+            (Quantity::Length, Units::Imperial) => (M_PER_FT, "ft"),
+            (Quantity::Speed, Units::Metric) => (1.0, "m/s"),
+            (Quantity::Speed, Units::Imperial) => (MPS_PER_MPH, "mph"),
+            (Quantity::Rate, Units::Metric) => (1.0, "m/s"),
+            (Quantity::Rate, Units::Imperial) => (M_PER_FT, "ft/s"),
+            (Quantity::Mass, Units::Metric) => (1.0, "kg"),
+            (Quantity::Mass, Units::Imperial) => (KG_PER_LB, "lb"),
+            (Quantity::Area, Units::Metric) => (1.0, "m²"),
+            (Quantity::Area, Units::Imperial) => (M_PER_FT * M_PER_FT, "ft²"),
+            (Quantity::Plain(unit), _) => (1.0, unit),
         }
     }
 }
@@ -152,6 +192,18 @@ mod tests {
     fn durations_show_hours_only_when_needed() {
         assert_eq!(duration(725_000), "12:05");
         assert_eq!(duration(3_723_000), "1:02:03");
+    }
+
+    #[test]
+    fn the_thesis_free_fall_example_reads_in_pounds_and_square_feet() {
+        // 12 lb and 0.5 ft² (thesis free-fall example) are 5.443 kg and 0.04645 m².
+        let (kg, lb) = Quantity::Mass.si_per_unit(Units::Imperial);
+        assert_eq!(lb, "lb");
+        assert!((12.0 * kg - 5.443).abs() < 1e-3);
+        let (m2, ft2) = Quantity::Area.si_per_unit(Units::Imperial);
+        assert_eq!(ft2, "ft²");
+        assert!((0.5 * m2 - 0.046_452).abs() < 1e-6);
+        assert_eq!(Quantity::Mass.si_per_unit(Units::Metric), (1.0, "kg"));
     }
 
     #[test]

@@ -10,33 +10,7 @@ use yew::prelude::*;
 use crate::plan::{self, PlanInputs};
 use crate::requests::check_with_server;
 use crate::state::{Action, ClickMode, Ui};
-use crate::units::{self, Units, MPS_PER_MPH, M_PER_FT};
-
-/// How a field's SI value is shown.
-#[derive(Clone, Copy)]
-enum Kind {
-    Deg,
-    /// Altitudes and short distances: m or ft.
-    Length,
-    /// Horizontal speeds: m/s or mph.
-    Speed,
-    /// Vertical speeds: m/s or ft/s.
-    Rate,
-    Plain(&'static str),
-}
-
-fn factor(kind: Kind, u: Units) -> (f64, &'static str) {
-    match (kind, u) {
-        (Kind::Deg, _) => (1.0, "°"),
-        (Kind::Length, Units::Metric) => (1.0, "m"),
-        (Kind::Length, Units::Imperial) => (M_PER_FT, "ft"),
-        (Kind::Speed, Units::Metric) => (1.0, "m/s"),
-        (Kind::Speed, Units::Imperial) => (MPS_PER_MPH, "mph"),
-        (Kind::Rate, Units::Metric) => (1.0, "m/s"),
-        (Kind::Rate, Units::Imperial) => (M_PER_FT, "ft/s"),
-        (Kind::Plain(unit), _) => (1.0, unit),
-    }
-}
+use crate::units::{self, Quantity as Kind};
 
 type Setter = fn(&mut PlanInputs, f64);
 
@@ -49,10 +23,10 @@ fn field(
     kind: Kind,
     set: Setter,
 ) -> Html {
-    let (per_unit, unit) = factor(kind, ui.units);
+    let (per_unit, unit) = kind.si_per_unit(ui.units);
     let decimals = match kind {
         Kind::Deg => 5,
-        Kind::Plain(_) => 4,
+        Kind::Plain(_) | Kind::Mass | Kind::Area => 4,
         _ => 2,
     };
     let shown = format!("{:.*}", decimals, value / per_unit);
@@ -279,11 +253,11 @@ fn ascent(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
             <label class="field"><span>{"Balloon physics"}</span>
                 <input id="balloon" type="checkbox" checked={i.balloon.is_some()} onchange={on_balloon} /></label>
             if let Some(b) = i.balloon {
-                { f("balloon-mass", "Balloon mass", b.balloon_mass_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.balloon_mass_kg = v }) }
+                { f("balloon-mass", "Balloon mass", b.balloon_mass_kg, Kind::Mass, |i, v| if let Some(b) = &mut i.balloon { b.balloon_mass_kg = v }) }
                 { f("burst-diameter", "Burst diameter", b.burst_diameter_m, Kind::Length, |i, v| if let Some(b) = &mut i.balloon { b.burst_diameter_m = v }) }
                 { f("balloon-cd", "Balloon drag coefficient", b.drag_coefficient, Kind::Plain(""), |i, v| if let Some(b) = &mut i.balloon { b.drag_coefficient = v }) }
-                { f("payload-mass", "Payload mass", b.payload_mass_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.payload_mass_kg = v }) }
-                { f("free-lift", "Free lift", b.free_lift_kg, Kind::Plain("kg"), |i, v| if let Some(b) = &mut i.balloon { b.free_lift_kg = v }) }
+                { f("payload-mass", "Payload mass", b.payload_mass_kg, Kind::Mass, |i, v| if let Some(b) = &mut i.balloon { b.payload_mass_kg = v }) }
+                { f("free-lift", "Free lift", b.free_lift_kg, Kind::Mass, |i, v| if let Some(b) = &mut i.balloon { b.free_lift_kg = v }) }
                 <label class="field"><span>{"Gas"}</span>
                     <select id="gas" onchange={on_gas}>
                         <option value="helium" selected={b.gas == Gas::Helium}>{"helium"}</option>
@@ -337,9 +311,9 @@ pub fn view(
             </fieldset>
             { ascent(ui, dispatch) }
             <fieldset><legend>{"Free fall"}</legend>
-                { f("mass", "Mass", i.mass_kg, Kind::Plain("kg"), |i, v| i.mass_kg = v) }
+                { f("mass", "Mass", i.mass_kg, Kind::Mass, |i, v| i.mass_kg = v) }
                 { f("cd", "Drag coefficient", i.drag_coefficient, Kind::Plain(""), |i, v| i.drag_coefficient = v) }
-                { f("area", "Area", i.area_m2, Kind::Plain("m²"), |i, v| i.area_m2 = v) }
+                { f("area", "Area", i.area_m2, Kind::Area, |i, v| i.area_m2 = v) }
             </fieldset>
             <fieldset><legend>{"Parafoil (sea level)"}</legend>
                 { f("airspeed", "Airspeed", i.airspeed_mps, Kind::Speed, |i, v| i.airspeed_mps = v) }
