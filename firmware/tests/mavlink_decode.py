@@ -22,7 +22,7 @@ def main(path):
                 if m.get_type() == "BAD_DATA":
                     continue
                 d = m.to_dict()
-                d = {k: (v.decode("latin-1") if isinstance(v, bytes) else v) for k, v in d.items()}
+                d = {k: (bytes(v).decode("latin-1") if isinstance(v, (bytes, bytearray)) else v) for k, v in d.items()}
                 print(json.dumps({
                     "t_us": float(t_us),
                     "type": m.get_type(),
@@ -30,7 +30,7 @@ def main(path):
                     "srcSystem": m.get_srcSystem(),
                     "srcComponent": m.get_srcComponent(),
                     "fields": d,
-                }))
+                }, default=list))
     print(json.dumps({"summary": {"receive_errors": mav.total_receive_errors}}))
 
 

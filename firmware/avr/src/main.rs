@@ -28,6 +28,8 @@ static mut LINK: Link = Link::new();
 
 #[no_mangle]
 pub extern "C" fn main() -> ! {
+    // First: after a watchdog reset the watchdog is still on with a 16 ms timeout.
+    hal::watchdog::start();
     hal::pins::init();
     hal::clock::init();
     hal::uart::USART0.init(LINK_BAUD);
@@ -44,6 +46,7 @@ pub extern "C" fn main() -> ! {
 
     let mut tx = LinkTx;
     loop {
+        hal::watchdog::kick();
         let now = hal::clock::now_ms();
         while let Some(b) = hal::uart::USART1.read() {
             if let Some(ev) = ap.gps_byte(b, now) {

@@ -8,6 +8,7 @@ pub mod pins;
 pub mod ring;
 pub mod servo;
 pub mod uart;
+pub mod watchdog;
 
 use core::ptr::{read_volatile, write_volatile};
 
