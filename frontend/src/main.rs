@@ -12,6 +12,7 @@ mod map_view;
 mod montecarlo;
 mod panels;
 mod plan;
+mod plan_inputs;
 mod replay_marks;
 mod requests;
 mod server_check;

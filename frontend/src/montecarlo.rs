@@ -11,7 +11,7 @@ use homeward_planner::sim::montecarlo::run_ensemble;
 use homeward_planner::sim::scenario::Scenario;
 use homeward_planner::wind::WindProfile;
 
-use crate::plan::PlanInputs;
+use crate::plan_inputs::PlanInputs;
 
 /// The panel's winds as an altitude profile (what the simulator shares between runs).
 fn profile(format: WindFormat, text: &str) -> Result<WindProfile, String> {

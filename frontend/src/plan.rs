@@ -5,114 +5,15 @@
 
 use homeward_planner::geo::{GeoPoint, LocalFrame};
 use homeward_planner::mission::{plan_scenario, predict_scenario, Plan};
-use homeward_planner::predict::balloon::{BalloonSpec, Gas};
 use homeward_planner::predict::final_approach::FinalApproach;
 use homeward_planner::predict::parafoil::{Parafoil, Steering};
 use homeward_planner::predict::{predict, Stage, State, Trajectory};
-use homeward_planner::region::{Convex, Uncertainty};
-use homeward_planner::scenario::{
-    parse_wind_file, Ascent, DeployAlt, FreeFallSpec, ParachuteSpec, ParafoilSpec, PlanSpec,
-    Scenario, WindFormat, WindSpec,
-};
+use homeward_planner::region::Convex;
+use homeward_planner::scenario::parse_wind_file;
 use homeward_planner::wind::WindField;
 use homeward_wire::Waypoint;
 
-/// The planner's example winds (planner/scenarios/example.toml) in the table text form,
-/// so the panel opens on a scenario whose target is reachable.
-pub const DEFAULT_WIND_TABLE: &str = "\
-# Directions are where the wind blows FROM (meteorological).
-alt_unit = m
-speed_unit = mps
-step = 2000
-base = 0
-speed = 4 8 12 16 20 26 32 28 20 12 8 6 6 8 10 12
-direction = 250 260 270 275 280 280 285 280 275 270 260 250 100 90 90 80
-";
-
-/// Every prediction input the planning panel shows, in SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlanInputs {
-    pub launch_lat_deg: f64,
-    pub launch_lon_deg: f64,
-    pub launch_alt_m: f64,
-    /// Launch time, Unix ms (labels predicted times; the wind sources here are steady).
-    pub launch_time_ms: i64,
-    pub ascent_rate_mps: f64,
-    pub burst_alt_m: f64,
-    /// Balloon physics instead of the constant rate and burst altitude above.
-    pub balloon: Option<BalloonSpec>,
-    pub mass_kg: f64,
-    pub drag_coefficient: f64,
-    pub area_m2: f64,
-    /// Sea-level airspeed and sink of the parafoil.
-    pub airspeed_mps: f64,
-    pub sink_mps: f64,
-    /// `None`: automatic (thesis App. B).
-    pub deploy_alt_m: Option<f64>,
-    pub capture_radius_m: f64,
-    pub final_approach_agl_m: f64,
-    /// Sea-level rate of the round parachute drawn for comparison.
-    pub parachute_rate_mps: f64,
-    pub target_lat_deg: f64,
-    pub target_lon_deg: f64,
-    pub target_alt_m: f64,
-    pub uncertainty: Uncertainty,
-    pub stage_m: f64,
-    pub wind_format: WindFormat,
-    pub wind_text: String,
-    /// Waypoints moved by hand on the map: (index in the mission, lat, lon). The guided
-    /// path is flown through them; moving the target or the launch clears them.
-    pub waypoint_moves: Vec<(usize, f64, f64)>,
-}
-
-impl Default for PlanInputs {
-    /// The planner's example scenario (Deer Trail, Colorado).
-    fn default() -> Self {
-        Self {
-            launch_lat_deg: 39.6082,
-            launch_lon_deg: -104.0414,
-            launch_alt_m: 1592.0,
-            launch_time_ms: 0,
-            ascent_rate_mps: 5.0,
-            burst_alt_m: 28_000.0,
-            balloon: None,
-            mass_kg: 5.0,
-            drag_coefficient: 0.8,
-            area_m2: 0.0465,
-            airspeed_mps: 9.0,
-            sink_mps: 3.0,
-            deploy_alt_m: None,
-            capture_radius_m: 15.24,
-            final_approach_agl_m: 304.8,
-            parachute_rate_mps: 5.0,
-            target_lat_deg: 39.5450,
-            target_lon_deg: -103.1630,
-            target_alt_m: 1500.0,
-            uncertainty: Uncertainty {
-                wind_speed_mps: 1.5,
-                wind_direction_deg: 10.0,
-                start_m: 300.0,
-                airspeed_shortfall_mps: 1.0,
-                margin_m: 100.0,
-            },
-            stage_m: 100.0,
-            wind_format: WindFormat::Table,
-            wind_text: DEFAULT_WIND_TABLE.to_string(),
-            waypoint_moves: Vec::new(),
-        }
-    }
-}
-
-/// A 1200 g latex balloon on helium lifting the example's 5 kg payload: what the panel
-/// offers when balloon physics is switched on.
-pub const DEFAULT_BALLOON: BalloonSpec = BalloonSpec {
-    balloon_mass_kg: 1.2,
-    burst_diameter_m: 8.63,
-    drag_coefficient: 0.3,
-    gas: Gas::Helium,
-    payload_mass_kg: 5.0,
-    free_lift_kg: 1.5,
-};
+use crate::plan_inputs::PlanInputs;
 
 /// A region polygon to draw: `kind` is `landing` or `corridor`.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,163 +57,6 @@ pub const CORRIDOR_EVERY: usize = 5;
 
 /// Altitude step of the forecast-wind samples for the chart, m.
 const WIND_CHART_STEP_M: f64 = 500.0;
-
-impl PlanInputs {
-    /// The scenario the planner runs (parafoil variant).
-    pub fn scenario(&self) -> Scenario {
-        Scenario {
-            name: "console".into(),
-            launch: GeoPoint {
-                lat_deg: self.launch_lat_deg,
-                lon_deg: self.launch_lon_deg,
-                alt_m: self.launch_alt_m,
-            },
-            ascent: match self.balloon {
-                Some(b) => Ascent {
-                    rate_mps: None,
-                    burst_alt_m: None,
-                    balloon: Some(b),
-                },
-                None => Ascent {
-                    rate_mps: Some(self.ascent_rate_mps),
-                    burst_alt_m: Some(self.burst_alt_m),
-                    balloon: None,
-                },
-            },
-            free_fall: Some(FreeFallSpec {
-                mass_kg: self.mass_kg,
-                drag_coefficient: self.drag_coefficient,
-                area_m2: self.area_m2,
-            }),
-            parafoil: Some(ParafoilSpec {
-                airspeed_mps: self.airspeed_mps,
-                sink_mps: self.sink_mps,
-                density_scaled: true,
-                deploy_alt_m: match self.deploy_alt_m {
-                    Some(m) => DeployAlt::Metres(m),
-                    None => DeployAlt::Word("auto".into()),
-                },
-                capture_radius_m: self.capture_radius_m,
-                final_approach_agl_m: self.final_approach_agl_m,
-            }),
-            parachute: None,
-            target: Some(GeoPoint {
-                lat_deg: self.target_lat_deg,
-                lon_deg: self.target_lon_deg,
-                alt_m: self.target_alt_m,
-            }),
-            wind: WindSpec::File {
-                path: "console".into(),
-                format: self.wind_format,
-                hours_after_run: None,
-            },
-            uncertainty: self.uncertainty,
-            plan: PlanSpec {
-                stage_m: self.stage_m,
-                ..PlanSpec::default()
-            },
-        }
-    }
-
-    /// The scenario as the planner's TOML (planner/scenarios/example.toml), with the wind
-    /// as a file the caller sends alongside: what the server's `/api/plan` takes, so the
-    /// server can re-plan exactly what the browser planned.
-    pub fn scenario_toml(&self) -> String {
-        use std::fmt::Write;
-        let f = |v: f64| format!("{v:?}");
-        let mut t = String::from("name = \"console\"\n\n");
-        let _ = writeln!(
-            t,
-            "[launch]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n",
-            f(self.launch_lat_deg),
-            f(self.launch_lon_deg),
-            f(self.launch_alt_m)
-        );
-        match &self.balloon {
-            Some(b) => {
-                let gas = match b.gas {
-                    Gas::Helium => "helium",
-                    Gas::Hydrogen => "hydrogen",
-                };
-                let _ = writeln!(
-                    t,
-                    "[ascent.balloon]\nballoon_mass_kg = {}\nburst_diameter_m = {}\ndrag_coefficient = {}\ngas = \"{gas}\"\npayload_mass_kg = {}\nfree_lift_kg = {}\n",
-                    f(b.balloon_mass_kg),
-                    f(b.burst_diameter_m),
-                    f(b.drag_coefficient),
-                    f(b.payload_mass_kg),
-                    f(b.free_lift_kg)
-                );
-            }
-            None => {
-                let _ = writeln!(
-                    t,
-                    "[ascent]\nrate_mps = {}\nburst_alt_m = {}\n",
-                    f(self.ascent_rate_mps),
-                    f(self.burst_alt_m)
-                );
-            }
-        }
-        let _ = writeln!(
-            t,
-            "[free_fall]\nmass_kg = {}\ndrag_coefficient = {}\narea_m2 = {}\n",
-            f(self.mass_kg),
-            f(self.drag_coefficient),
-            f(self.area_m2)
-        );
-        let deploy = self.deploy_alt_m.map_or_else(|| "\"auto\"".to_string(), f);
-        let _ = writeln!(
-            t,
-            "[parafoil]\nairspeed_mps = {}\nsink_mps = {}\ndensity_scaled = true\ndeploy_alt_m = {deploy}\ncapture_radius_m = {}\nfinal_approach_agl_m = {}\n",
-            f(self.airspeed_mps),
-            f(self.sink_mps),
-            f(self.capture_radius_m),
-            f(self.final_approach_agl_m)
-        );
-        let _ = writeln!(
-            t,
-            "[target]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n",
-            f(self.target_lat_deg),
-            f(self.target_lon_deg),
-            f(self.target_alt_m)
-        );
-        let format = match self.wind_format {
-            WindFormat::Table => "table",
-            WindFormat::Wyoming => "wyoming",
-            WindFormat::Csv => "csv",
-            WindFormat::Nmea => "nmea",
-            WindFormat::Gfs => "gfs",
-        };
-        let _ = writeln!(
-            t,
-            "[wind]\nsource = \"file\"\npath = \"console\"\nformat = \"{format}\"\n"
-        );
-        let u = &self.uncertainty;
-        let _ = writeln!(
-            t,
-            "[uncertainty]\nwind_speed_mps = {}\nwind_direction_deg = {}\nstart_m = {}\nairspeed_shortfall_mps = {}\nmargin_m = {}\n",
-            f(u.wind_speed_mps),
-            f(u.wind_direction_deg),
-            f(u.start_m),
-            f(u.airspeed_shortfall_mps),
-            f(u.margin_m)
-        );
-        let _ = writeln!(t, "[plan]\nstage_m = {}", f(self.stage_m));
-        t
-    }
-
-    /// The same flight under a round parachute opened at `deploy_alt_m`: the unguided
-    /// landing the parafoil is compared with.
-    fn unguided_scenario(&self, deploy_alt_m: f64) -> Scenario {
-        let mut s = self.scenario();
-        s.parafoil = None;
-        s.parachute = Some(ParachuteSpec {
-            descent_rate_mps: self.parachute_rate_mps,
-            deploy_alt_m: Some(deploy_alt_m),
-        });
-        s
-    }
-}
 
 fn points(t: &Trajectory, stage: &str) -> Vec<PathPoint> {
     t.stages
@@ -518,40 +262,11 @@ fn fly_moved_waypoints(
     }
 }
 
-/// Parses the name of a wind format as the panel's selector spells it.
-pub fn wind_format(name: &str) -> Option<WindFormat> {
-    Some(match name {
-        "table" => WindFormat::Table,
-        "wyoming" => WindFormat::Wyoming,
-        "csv" => WindFormat::Csv,
-        "nmea" => WindFormat::Nmea,
-        _ => return None,
-    })
-}
-
-/// Guesses an uploaded wind file's format from its content (Wyoming's column header,
-/// NMEA sentences, the table's `key = value` lines), else from its name; CSV otherwise.
-pub fn wind_format_for_file(name: &str, text: &str) -> WindFormat {
-    let lower = name.to_ascii_lowercase();
-    let first = text
-        .lines()
-        .map(str::trim)
-        .find(|l| !l.is_empty() && !l.starts_with('#'))
-        .unwrap_or("");
-    if text.contains("PRES") && text.contains("HGHT") || lower.contains("wyoming") {
-        WindFormat::Wyoming
-    } else if text.contains("$GPGGA") || text.contains("$GNGGA") || lower.ends_with(".nmea") {
-        WindFormat::Nmea
-    } else if first.contains('=') {
-        WindFormat::Table
-    } else {
-        WindFormat::Csv
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan_inputs::DEFAULT_BALLOON;
+    use homeward_planner::predict::balloon::BalloonSpec;
 
     #[test]
     fn the_example_scenario_has_a_burst_landing_regions_and_waypoints() {
@@ -683,39 +398,6 @@ mod tests {
             ..PlanInputs::default()
         });
         assert_eq!(moved.waypoints[last], plain.waypoints[last]);
-    }
-
-    #[test]
-    fn uploaded_wind_files_are_recognised_by_their_content() {
-        let wyoming = "Sounding\n   PRES   HGHT   TEMP\n";
-        assert_eq!(wind_format_for_file("x.txt", wyoming), WindFormat::Wyoming);
-        assert_eq!(
-            wind_format_for_file("flight.txt", "$GPGGA,1,2*00\n"),
-            WindFormat::Nmea
-        );
-        assert_eq!(
-            wind_format_for_file("w.txt", DEFAULT_WIND_TABLE),
-            WindFormat::Table
-        );
-        assert_eq!(
-            wind_format_for_file("w.csv", "alt_m,speed_mps,direction_deg\n0,3,270\n"),
-            WindFormat::Csv
-        );
-    }
-
-    #[test]
-    fn the_scenario_toml_reads_back_as_the_same_scenario() {
-        let mut inputs = PlanInputs {
-            deploy_alt_m: Some(4200.5),
-            ..PlanInputs::default()
-        };
-        let back: Scenario = inputs.scenario_toml().parse().unwrap();
-        assert_eq!(back, inputs.scenario());
-        inputs.balloon = Some(DEFAULT_BALLOON);
-        inputs.deploy_alt_m = None;
-        inputs.wind_format = WindFormat::Wyoming;
-        let back: Scenario = inputs.scenario_toml().parse().unwrap();
-        assert_eq!(back, inputs.scenario());
     }
 
     #[test]

@@ -52,7 +52,8 @@ pub fn compare(view: &PlanView, server: &Value) -> Option<ServerCheck> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::{compute, PlanInputs};
+    use crate::plan::compute;
+    use crate::plan_inputs::PlanInputs;
     use homeward_planner::mission::plan_scenario;
     use homeward_planner::output::plan_geojson;
     use homeward_planner::scenario::{parse_wind_file, Scenario};

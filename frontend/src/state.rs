@@ -10,7 +10,8 @@ use homeward_wire::{
 use yew::prelude::*;
 
 use crate::map_view::{LayerId, LEGEND};
-use crate::plan::{PlanInputs, PlanView};
+use crate::plan::PlanView;
+use crate::plan_inputs::PlanInputs;
 use crate::telemetry::FlightState;
 use crate::units::Units;
 

@@ -7,7 +7,7 @@ use homeward_planner::predict::balloon::Gas;
 use homeward_planner::scenario::WindFormat;
 use yew::prelude::*;
 
-use crate::plan::{self, PlanInputs};
+use crate::plan_inputs::{self as plan, PlanInputs};
 use crate::requests::check_with_server;
 use crate::state::{Action, ClickMode, Ui};
 use crate::units::{self, Quantity as Kind};
