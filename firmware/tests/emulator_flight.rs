@@ -1,6 +1,7 @@
-//! The AVR build flying generated NMEA descents in simavr: relays, steering direction, and the
-//! home fallback when the EEPROM mission is corrupt. Pins are sampled by the harness; the link
-//! is decoded by pymavlink.
+//! The AVR build flying NMEA descents in simavr (generated ones, and a recorded burst): relays,
+//! steering direction, waypoint sequencing, GPS faults, the home fallback when the EEPROM
+//! mission is corrupt, and a reset mid-fall. Pins are sampled by the harness; the link is
+//! decoded by pymavlink.
 
 mod support;
 
@@ -99,7 +100,8 @@ fn altitude_triggered_cut_down_drives_the_relay_pin_with_default_parameters() {
     }
 }
 
-/// A quick flight that reaches CONTROL at about 14 s and then glides north at 8 m/s.
+/// A quick flight (with `quick_flight_params`): CONTROL after about 20 s, then gliding north
+/// at 8 m/s, sinking 5 m/s.
 fn quick_descent(secs_in_control: u32) -> Track {
     Track::start(LAT0, LON0, 100.0)
         .fly(2, 0.0, 0.0, 0.0)
