@@ -4,7 +4,7 @@
 use gloo_net::http::{Request, Response};
 use homeward_wire::{
     ApiError, ConsoleConfig, Flight, FlightEvent, ImportSummary, MissionRequest, MissionResult,
-    ReplayControl, ReplayState, Track,
+    PlanRequest, ReplayControl, ReplayState, Track,
 };
 use serde::de::DeserializeOwned;
 
@@ -107,14 +107,8 @@ pub async fn mission(
 }
 
 /// The server's plan of a scenario (the reference for the browser's), as GeoJSON.
-/// Body: `{scenario_toml, wind_file}` (homeward-wire's `PlanRequest`).
-pub async fn plan(
-    scenario_toml: String,
-    wind_file: String,
-    token: &str,
-) -> Result<serde_json::Value, ApiFailure> {
-    let body = serde_json::json!({ "scenario_toml": scenario_toml, "wind_file": wind_file });
-    post("/api/plan", &body, token).await
+pub async fn plan(request: &PlanRequest, token: &str) -> Result<serde_json::Value, ApiFailure> {
+    post("/api/plan", request, token).await
 }
 
 /// Uploads a recorded flight (NMEA log, tlog, CSV or GeoJSON export; the server tells

@@ -1,7 +1,7 @@
 //! The console's mutating requests (replay control, mission upload, server plan check):
 //! they ask for the server token once per session and forget it when it is refused.
 
-use homeward_wire::{MissionRequest, ReplayControl};
+use homeward_wire::{MissionRequest, PlanRequest, ReplayControl};
 use yew::prelude::*;
 
 use crate::api::{self, ApiFailure};
@@ -78,10 +78,14 @@ pub fn check_with_server(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
     let Some(token) = ensure_token(ui, dispatch) else {
         return;
     };
-    let (toml, wind) = (ui.inputs.scenario_toml(), ui.inputs.wind_text.clone());
+    let request = PlanRequest {
+        scenario_toml: ui.inputs.scenario_toml(),
+        wind_file: Some(ui.inputs.wind_text.clone()),
+        flight_id: None,
+    };
     let (view, dispatch) = (ui.plan.clone(), dispatch.clone());
     wasm_bindgen_futures::spawn_local(async move {
-        let r = match api::plan(toml, wind, &token).await {
+        let r = match api::plan(&request, &token).await {
             Ok(geojson) => crate::server_check::compare(&view, &geojson)
                 .ok_or_else(|| "the server's plan has no deployment or mission".to_string()),
             Err(e) => Err(failed(e, &dispatch)),
