@@ -241,7 +241,12 @@ pub async fn run(hub: Hub, dataset: Option<Dataset>, cfg: LivePlanConfig, source
         tokio::select! {
             msg = rx.recv() => match msg {
                 Ok(LiveMessage::Fix { flight_id, source: s, fix }) if s == source => {
-                    tracks.entry(flight_id).or_default().push(fix);
+                    let track = tracks.entry(flight_id).or_default();
+                    // Time going backwards is a replay seeking back: start that flight afresh.
+                    if track.last().is_some_and(|l| fix.time_ms < l.time_ms) {
+                        track.clear();
+                    }
+                    track.push(fix);
                     if !dirty.contains(&flight_id) {
                         dirty.push(flight_id);
                     }

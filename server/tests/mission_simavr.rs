@@ -4,7 +4,7 @@
 
 mod support;
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Read};
 use std::net::TcpStream;
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -16,7 +16,7 @@ use homeward_server::demo::open_pty;
 use homeward_server::vehicle::FrameSplitter;
 use homeward_wire::{LiveMessage, MissionResult, Waypoint};
 use nix::fcntl::{fcntl, FcntlArg, OFlag};
-use support::vehicle::Dice;
+use support::vehicle::{write_fully, Dice};
 use support::{repo_root, FakeSerial, Server};
 
 fn artifact(name: &str) -> std::path::PathBuf {
@@ -93,11 +93,12 @@ async fn mission_reaches_the_emulated_avr_through_a_relay_dropping_a_fifth_of_th
                             continue;
                         }
                         passed.fetch_add(1, Ordering::Relaxed);
-                        let _ = if from_pty {
-                            tcp.write_all(&frame)
+                        // Both ends are non-blocking: finish every frame, never send half of one.
+                        if from_pty {
+                            write_fully(&mut tcp, &frame)
                         } else {
-                            master.write_all(&frame)
-                        };
+                            write_fully(&mut master, &frame)
+                        }
                     }
                 }
                 if !moved {

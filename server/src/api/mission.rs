@@ -14,6 +14,8 @@ use crate::store::now_ms;
 
 /// The autopilot link counts as down when nothing arrived for this long.
 const LINK_STALE_MS: i64 = 5_000;
+/// Whole-protocol attempts before the upload is reported failed.
+const MAX_ATTEMPTS: u32 = 3;
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/flights/{id}/mission", post(upload))
@@ -85,13 +87,30 @@ async fn upload(
     };
 
     let mut client = MissionClient::new(&uplink);
-    let outcome: Result<Vec<_>, MissionError> = async {
-        client.upload(&req.waypoints, &progress).await?;
-        let back = client.download().await?;
-        mission::compare(&req.waypoints, &back)?;
-        Ok(back)
-    }
-    .await;
+    // A vehicle that gave up on a stalled upload no longer answers items: after a timeout the
+    // whole protocol starts again from MISSION_COUNT (a new attempt, recorded as an event),
+    // keeping what was learnt about the link.
+    let mut attempt = 1;
+    let outcome: Result<Vec<_>, MissionError> = loop {
+        let r = async {
+            client.upload(&req.waypoints, &progress).await?;
+            let back = client.download().await?;
+            mission::compare(&req.waypoints, &back)?;
+            Ok(back)
+        }
+        .await;
+        match r {
+            Err(e @ MissionError::Timeout { .. }) if attempt < MAX_ATTEMPTS => {
+                attempt += 1;
+                event(
+                    "mission_attempt",
+                    format!("attempt {attempt} of {MAX_ATTEMPTS} after: {e}"),
+                )
+                .await;
+            }
+            other => break other,
+        }
+    };
     let q = &client.quality;
     let result = match outcome {
         Ok(read_back) => MissionResult {

@@ -16,6 +16,12 @@ use crate::store::{now_ms, Ingested, Store, Stored};
 
 const BACKOFF_MIN: Duration = Duration::from_millis(200);
 const BACKOFF_MAX: Duration = Duration::from_secs(5);
+/// Longest wait for more bytes before a read is stored.
+const COALESCE: Duration = Duration::from_millis(2);
+
+fn closed() -> std::io::Error {
+    std::io::Error::new(std::io::ErrorKind::UnexpectedEof, "device closed")
+}
 
 /// What every link shares.
 #[derive(Clone)]
@@ -99,11 +105,29 @@ async fn pump<C: Codec>(
         };
         tokio::select! {
             n = rd.read(&mut buf) => {
-                let n = match n {
-                    Ok(0) => return std::io::Error::new(std::io::ErrorKind::UnexpectedEof, "device closed"),
+                let mut n = match n {
+                    Ok(0) => return closed(),
                     Ok(n) => n,
                     Err(e) => return e,
                 };
+                // Gather a burst of small reads into one transaction: a device that delivers
+                // a line per read would otherwise pay a commit per line. Costs at most
+                // COALESCE of latency; `read` is cancel-safe, so the timeout loses nothing.
+                let mut failure = None;
+                while n < buf.len() {
+                    match tokio::time::timeout(COALESCE, rd.read(&mut buf[n..])).await {
+                        Ok(Ok(0)) => {
+                            failure = Some(closed());
+                            break;
+                        }
+                        Ok(Ok(m)) => n += m,
+                        Ok(Err(e)) => {
+                            failure = Some(e);
+                            break;
+                        }
+                        Err(_) => break,
+                    }
+                }
                 let now = now_ms();
                 let mut batch = Vec::new();
                 codec.feed(&buf[..n], now, &mut batch);
@@ -115,6 +139,9 @@ async fn pump<C: Codec>(
                     h.malformed = c.malformed;
                 });
                 store_and_publish(link, ctx, batch).await;
+                if let Some(e) = failure {
+                    return e;
+                }
             }
             bytes = out => {
                 if let Some(bytes) = bytes {

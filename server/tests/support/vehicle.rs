@@ -90,7 +90,7 @@ impl LossyVehicle {
                         dropped.fetch_add(1, Ordering::Relaxed);
                     } else {
                         passed.fetch_add(1, Ordering::Relaxed);
-                        let _ = master.write_all(&frame);
+                        write_fully(&mut master, &frame);
                     }
                 }
                 std::thread::sleep(Duration::from_millis(2));
@@ -103,5 +103,19 @@ impl LossyVehicle {
 impl Drop for LossyVehicle {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Writes a whole frame to a non-blocking file, waiting out a full buffer: a relay drops
+/// frames on purpose, never halves of them.
+pub fn write_fully(w: &mut impl Write, mut frame: &[u8]) {
+    while !frame.is_empty() {
+        match w.write(frame) {
+            Ok(n) => frame = &frame[n..],
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_micros(200))
+            }
+            Err(_) => return,
+        }
     }
 }
