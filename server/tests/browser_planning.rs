@@ -241,6 +241,31 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     );
     assert!(imperial["deploy"].as_str().unwrap().ends_with(" ft"));
 
+    // The altitude slider shows one stage's corridor (nominal and robust) at a time.
+    let set_slider = |v: u32| {
+        format!(
+            "const s = document.getElementById('corridor-alt'); s.value = '{v}'; \
+             s.dispatchEvent(new Event('input', {{ bubbles: true }})); return true;"
+        )
+    };
+    browser.js(&set_slider(1)).await;
+    let one = wait_for(Duration::from_secs(5), "one corridor stage", || async {
+        let v = browser
+            .js(
+                "return { n: document.querySelectorAll('path.hw-corridor').length, \
+                          label: document.getElementById('corridor-label').textContent };",
+            )
+            .await;
+        v["label"]
+            .as_str()
+            .is_some_and(|l| l.starts_with("corridor at"))
+            .then_some(v)
+    })
+    .await;
+    let n = one["n"].as_u64().unwrap();
+    assert!((1..=2).contains(&n), "one stage's corridors: {one}");
+    browser.js(&set_slider(0)).await;
+
     // Hiding the corridor layer takes its polygons off the map.
     browser
         .client

@@ -2,7 +2,7 @@
 
 use yew::prelude::*;
 
-use crate::map_view::LEGEND;
+use crate::map_view::{altitude_colour, LEGEND};
 use crate::state::{Action, Ui};
 use crate::units;
 
@@ -46,6 +46,14 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                 }
             }) }
             </ul>
+            if let (Some(top), Some(bottom)) = (alts.first(), alts.last()) {
+                <div class="alt-scale" id="corridor-scale">
+                    <span>{ units::altitude(*top, ui.units) }</span>
+                    <span class="gradient" style={format!("background: linear-gradient(to right, {}, {})",
+                        altitude_colour(*top, *bottom, *top), altitude_colour(*bottom, *bottom, *top))}></span>
+                    <span>{ units::altitude(*bottom, ui.units) }</span>
+                </div>
+            }
             <label class="slider">
                 <input id="corridor-alt" type="range" min="0" max={slider_max.to_string()}
                     value={pos.to_string()} oninput={on_slide} />
