@@ -1,10 +1,12 @@
 //! The planning console in a real browser: the in-browser planner draws the burst point,
-//! the landing regions and the corridors; dragging the target with the mouse replans and
-//! moves the corridors but not the landing region; the unit switch changes every
-//! displayed value; a layer toggle hides its polygons.
+//! the landing regions and the corridors; dragging the target or a waypoint with the mouse
+//! replans; the unit switch changes every displayed value; the altitude slider and the
+//! layer toggles; the in-browser Monte Carlo; an uploaded sounding as the wind source.
+//! The tests take turns (one browser and one server at a time on a small machine).
 
 mod support;
 
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use fantoccini::actions::{InputSource, MouseActions, PointerAction, MOUSE_BUTTON_LEFT};
@@ -38,25 +40,94 @@ const COUNTS: &str = "if (!document.getElementById('plan-summary')) return { cor
     corridor_d: [...document.querySelectorAll('path.hw-corridor')].map(p => p.getAttribute('d')), \
     target_lat: document.getElementById('target-lat').value };";
 
-#[tokio::test(flavor = "multi_thread")]
-async fn dragging_the_target_replans_the_corridors_in_the_browser() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut tracker = FakeSerial::new();
-    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
-    let browser = Browser::start().await;
+/// One browser at a time.
+static TURN: Mutex<()> = Mutex::new(());
 
-    let t0 = Instant::now();
-    browser.client.goto(&server.base).await.unwrap();
-    let first = wait_for(Duration::from_secs(20), "the planned layers", || async {
-        let v = browser.js(COUNTS).await;
-        (v["corridors"].as_u64().unwrap_or(0) > 0).then_some(v)
-    })
-    .await;
-    println!(
-        "console: plan layers drawn {} ms after navigation, replanned in {} ms in the browser",
-        t0.elapsed().as_millis(),
-        first["summary"]["computeMs"].as_str().unwrap_or("?")
-    );
+/// A server (with a silent tracker the test may write to) and a browser showing the
+/// console with its plan drawn.
+struct Console {
+    tracker: FakeSerial,
+    _server: Server,
+    browser: Browser,
+    _dir: tempfile::TempDir,
+}
+
+impl Console {
+    async fn open() -> (Console, serde_json::Value) {
+        let dir = tempfile::tempdir().unwrap();
+        let tracker = FakeSerial::new();
+        let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+        let browser = Browser::start().await;
+        let t0 = Instant::now();
+        browser.client.goto(&server.base).await.unwrap();
+        let first = wait_for(Duration::from_secs(20), "the planned layers", || async {
+            let v = browser.js(COUNTS).await;
+            (v["corridors"].as_u64().unwrap_or(0) > 0).then_some(v)
+        })
+        .await;
+        println!(
+            "console: plan layers drawn {} ms after navigation, replanned in {} ms in the browser",
+            t0.elapsed().as_millis(),
+            first["summary"]["computeMs"].as_str().unwrap_or("?")
+        );
+        let c = Console {
+            tracker,
+            _server: server,
+            browser,
+            _dir: dir,
+        };
+        (c, first)
+    }
+
+    async fn click(&self, id: &str) {
+        self.browser
+            .client
+            .find(Locator::Id(id))
+            .await
+            .unwrap()
+            .click()
+            .await
+            .unwrap();
+    }
+
+    /// Drags the first element matching `css` by (dx, dy) px in three mouse moves.
+    async fn drag(&self, css: &str, dx: f64, dy: f64) {
+        let element = self.browser.client.find(Locator::Css(css)).await.unwrap();
+        let step = |f: f64| PointerAction::MoveBy {
+            duration: Some(Duration::from_millis(50)),
+            x: dx * f,
+            y: dy * f,
+        };
+        let drag = MouseActions::new("mouse".into())
+            .then(PointerAction::MoveToElement {
+                element,
+                duration: None,
+                x: 0.0,
+                y: 0.0,
+            })
+            .then(PointerAction::Down {
+                button: MOUSE_BUTTON_LEFT,
+            })
+            .then(step(0.2))
+            .then(step(0.4))
+            .then(step(0.4))
+            .then(PointerAction::Up {
+                button: MOUSE_BUTTON_LEFT,
+            });
+        self.browser.client.perform_actions(drag).await.unwrap();
+    }
+
+    /// Frames the guided descent (where the drags happen) and waits for the view to settle.
+    async fn show_descent(&self) {
+        self.click("fit-descent").await;
+        tokio::time::sleep(Duration::from_millis(600)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_plan_draws_one_burst_two_landing_regions_and_the_counted_corridors() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, first) = Console::open().await;
     // One burst marker, a nominal and a robust landing region, and as many corridor
     // polygons on the map as the plan summary counts.
     assert_eq!(first["burst"], 1, "burst markers");
@@ -76,65 +147,30 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     assert!(waypoints > 0);
     assert_eq!(first["waypoints"].as_u64().unwrap(), waypoints);
 
-    browser
-        .client
-        .find(Locator::Id("fit-plan"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    c.click("fit-plan").await;
     tokio::time::sleep(Duration::from_millis(600)).await;
-    let shot = browser.screenshot("console-plan.png").await;
+    let shot = c.browser.screenshot("console-plan.png").await;
     println!("console: screenshot {}", shot.display());
-    // Zoomed in on the guided descent for the drags.
-    browser
-        .client
-        .find(Locator::Id("fit-descent"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
-    tokio::time::sleep(Duration::from_millis(600)).await;
-    let shot = browser.screenshot("console-descent.png").await;
+    c.show_descent().await;
+    let shot = c.browser.screenshot("console-descent.png").await;
     println!("console: screenshot {}", shot.display());
+    c.browser.close().await;
+}
 
-    let before = browser.js(COUNTS).await;
+#[tokio::test(flavor = "multi_thread")]
+async fn dragging_the_target_moves_the_corridors_but_not_the_landing_region() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
+    c.show_descent().await;
+    let before = c.browser.js(COUNTS).await;
 
     // Drag the target marker 25 px left and 15 px up with the mouse.
-    let target = browser
-        .client
-        .find(Locator::Css(".hw-target"))
-        .await
-        .unwrap();
-    let step = |x, y| PointerAction::MoveBy {
-        duration: Some(Duration::from_millis(50)),
-        x,
-        y,
-    };
-    let drag = MouseActions::new("mouse".into())
-        .then(PointerAction::MoveToElement {
-            element: target,
-            duration: None,
-            x: 0.0,
-            y: 0.0,
-        })
-        .then(PointerAction::Down {
-            button: MOUSE_BUTTON_LEFT,
-        })
-        .then(step(-5.0, -3.0))
-        .then(step(-10.0, -6.0))
-        .then(step(-10.0, -6.0))
-        .then(PointerAction::Up {
-            button: MOUSE_BUTTON_LEFT,
-        });
-    browser.client.perform_actions(drag).await.unwrap();
+    c.drag(".hw-target", -25.0, -15.0).await;
     let after = wait_for(
         Duration::from_secs(10),
         "a replan after the drag",
         || async {
-            let v = browser.js(COUNTS).await;
+            let v = c.browser.js(COUNTS).await;
             (v["target_lat"] != before["target_lat"] && v["corridors"].as_u64().unwrap_or(0) > 0)
                 .then_some(v)
         },
@@ -152,34 +188,22 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         "the landing region does not"
     );
 
-    // Dragging the first waypoint bends the guided path; the corridors stay.
-    let waypoint = browser
-        .client
-        .find(Locator::Css(".hw-waypoint-drag"))
-        .await
-        .unwrap();
-    let drag = MouseActions::new("mouse".into())
-        .then(PointerAction::MoveToElement {
-            element: waypoint,
-            duration: None,
-            x: 0.0,
-            y: 0.0,
-        })
-        .then(PointerAction::Down {
-            button: MOUSE_BUTTON_LEFT,
-        })
-        .then(step(0.0, -5.0))
-        .then(step(0.0, -10.0))
-        .then(step(0.0, -10.0))
-        .then(PointerAction::Up {
-            button: MOUSE_BUTTON_LEFT,
-        });
-    browser.client.perform_actions(drag).await.unwrap();
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn dragging_a_waypoint_bends_the_guided_path_and_keeps_the_corridors() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
+    c.show_descent().await;
+    // Dragging the first waypoint 25 px north bends the guided path; the corridors stay.
+    let after = c.browser.js(COUNTS).await;
+    c.drag(".hw-waypoint-drag", 0.0, -25.0).await;
     let bent = wait_for(
         Duration::from_secs(10),
         "the guided path through the moved waypoint",
         || async {
-            let v = browser.js(COUNTS).await;
+            let v = c.browser.js(COUNTS).await;
             (v["guided_d"] != after["guided_d"]).then_some(v)
         },
     )
@@ -189,9 +213,16 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         "corridors unchanged by a waypoint"
     );
 
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_unit_switch_changes_the_flight_panel_the_inputs_and_the_plan_summary() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut c, _) = Console::open().await;
     // A fix from the tracker gives the flight panel an altitude to show.
     for i in 0..3 {
-        tracker.write(
+        c.tracker.write(
             epoch(
                 &format!("1000{i:02}"),
                 39.6,
@@ -209,7 +240,7 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         Duration::from_secs(10),
         "the tracker's altitude",
         || async {
-            let v = browser.js(texts).await;
+            let v = c.browser.js(texts).await;
             v["alt"]
                 .as_str()
                 .is_some_and(|a| a.ends_with(" m"))
@@ -218,16 +249,9 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     )
     .await;
     assert_eq!(metric["alt"], "1600 m");
-    browser
-        .client
-        .find(Locator::Id("units"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    c.click("units").await;
     let imperial = wait_for(Duration::from_secs(5), "imperial units", || async {
-        let v = browser.js(texts).await;
+        let v = c.browser.js(texts).await;
         (v["units"] == "imperial").then_some(v)
     })
     .await;
@@ -241,6 +265,13 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     );
     assert!(imperial["deploy"].as_str().unwrap().ends_with(" ft"));
 
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_altitude_slider_shows_one_stage_and_the_toggle_hides_all_corridors() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
     // The altitude slider shows one stage's corridor (nominal and robust) at a time.
     let set_slider = |v: u32| {
         format!(
@@ -248,9 +279,10 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
              s.dispatchEvent(new Event('input', {{ bubbles: true }})); return true;"
         )
     };
-    browser.js(&set_slider(1)).await;
+    c.browser.js(&set_slider(1)).await;
     let one = wait_for(Duration::from_secs(5), "one corridor stage", || async {
-        let v = browser
+        let v = c
+            .browser
             .js(
                 "return { n: document.querySelectorAll('path.hw-corridor').length, \
                           label: document.getElementById('corridor-label').textContent };",
@@ -264,10 +296,10 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     .await;
     let n = one["n"].as_u64().unwrap();
     assert!((1..=2).contains(&n), "one stage's corridors: {one}");
-    browser.js(&set_slider(0)).await;
+    c.browser.js(&set_slider(0)).await;
 
     // Hiding the corridor layer takes its polygons off the map.
-    browser
+    c.browser
         .client
         .find(Locator::Css("input[data-layer=Corridors]"))
         .await
@@ -276,27 +308,28 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         .await
         .unwrap();
     let hidden = wait_for(Duration::from_secs(5), "corridors hidden", || async {
-        let v = browser.js(COUNTS).await;
+        let v = c.browser.js(COUNTS).await;
         (v["corridors"] == 0).then_some(v)
     })
     .await;
     assert_eq!(hidden["landing"], 2, "other layers stay");
 
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_browser_monte_carlo_draws_one_landing_per_descent() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
     // Monte Carlo in the browser: one scatter point per simulated descent.
     let t_mc = Instant::now();
-    browser
-        .client
-        .find(Locator::Id("run-monte-carlo"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    c.click("run-monte-carlo").await;
     let mc = wait_for(
         Duration::from_secs(60),
         "the Monte Carlo scatter",
         || async {
-            let v = browser
+            let v = c
+                .browser
                 .js("const m = document.getElementById('mc-summary'); \
                  return { runs: m ? m.dataset.runs : null, text: m ? m.textContent : '', \
                           points: document.querySelectorAll('path.hw-scatter').length };")
@@ -314,15 +347,22 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
     assert_eq!(mc["runs"], "50", "{}", mc["text"]);
     assert_eq!(mc["points"], 50);
 
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn an_uploaded_sounding_becomes_the_wind_source() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
     // Uploading a sounding (a real Wyoming TEXT:LIST file) makes it the wind source.
     let wind_d = "return { format: document.getElementById('wind-format').value, \
         d: [...document.querySelectorAll('#wind-chart path.forecast')].map(p => p.getAttribute('d')) };";
-    let before = browser.js(wind_d).await;
+    let before = c.browser.js(wind_d).await;
     let sounding = std::env::var_os("HOMEWARD_SHARED_DATA")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| support::repo_root().join("../shared/data"))
         .join("wind/wyoming_textlist_03808_Camborne_2012-06-22_12Z.txt");
-    browser
+    c.browser
         .client
         .find(Locator::Id("wind-file"))
         .await
@@ -334,11 +374,11 @@ async fn dragging_the_target_replans_the_corridors_in_the_browser() {
         Duration::from_secs(10),
         "the sounding as wind source",
         || async {
-            let v = browser.js(wind_d).await;
+            let v = c.browser.js(wind_d).await;
             (v["format"] == "wyoming").then_some(v)
         },
     )
     .await;
     assert_ne!(after["d"], before["d"], "the wind chart shows the sounding");
-    browser.close().await;
+    c.browser.close().await;
 }
