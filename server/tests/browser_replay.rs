@@ -7,6 +7,7 @@ mod support;
 
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use fantoccini::Locator;
@@ -34,45 +35,72 @@ const STATE: &str = "const s = document.getElementById('status'); \
       marks: document.querySelectorAll('.seek-mark').length, \
       alt: document.getElementById('flight-alt').textContent };";
 
-#[tokio::test(flavor = "multi_thread")]
-async fn a_replayed_flight_grows_its_track_on_the_map() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_homeward"))
-        .arg("import")
-        .arg(shared_data().join("flights/EOSS-340-23.nmea"))
-        .arg("--data-dir")
-        .arg(dir.path())
-        .arg("--json")
-        .output()
-        .expect("run homeward import");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // A silent tracker, so that no demo flight starts beside the imported one.
-    let tracker = FakeSerial::new();
-    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
-    let browser = Browser::start().await;
-    let t0 = Instant::now();
-    browser.client.goto(&server.base).await.unwrap();
+/// One browser at a time.
+static TURN: Mutex<()> = Mutex::new(());
 
-    // The whole stored flight: thousands of fixes, drawn with at most the console's budget.
-    let loaded = wait_for(Duration::from_secs(30), "the stored track", || async {
-        let v = browser.js(STATE).await;
-        (v["fixes"].as_u64().unwrap_or(0) > 4000).then_some(v)
-    })
-    .await;
-    println!(
-        "console: {} stored fixes loaded ({} path points in view) {} ms after navigation",
-        loaded["fixes"],
-        loaded["drawn"],
-        t0.elapsed().as_millis()
-    );
-    assert!(loaded["drawn"].as_u64().unwrap() <= 4000);
+/// A server holding the imported EOSS-340 flight and a browser showing it loaded.
+struct Replayed {
+    _dir: tempfile::TempDir,
+    _tracker: FakeSerial,
+    server: Server,
+    browser: Browser,
+    /// The page state once the stored track is shown.
+    loaded: serde_json::Value,
+}
+
+impl Replayed {
+    async fn open() -> Replayed {
+        let dir = tempfile::tempdir().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_homeward"))
+            .arg("import")
+            .arg(shared_data().join("flights/EOSS-340-23.nmea"))
+            .arg("--data-dir")
+            .arg(dir.path())
+            .arg("--json")
+            .output()
+            .expect("run homeward import");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // A silent tracker, so that no demo flight starts beside the imported one.
+        let tracker = FakeSerial::new();
+        let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+        let browser = Browser::start().await;
+        let t0 = Instant::now();
+        browser.client.goto(&server.base).await.unwrap();
+
+        // The whole stored flight: thousands of fixes, drawn with at most the console's budget.
+        let loaded = wait_for(Duration::from_secs(30), "the stored track", || async {
+            let v = browser.js(STATE).await;
+            (v["fixes"].as_u64().unwrap_or(0) > 4000).then_some(v)
+        })
+        .await;
+        println!(
+            "console: {} stored fixes loaded ({} path points in view) {} ms after navigation",
+            loaded["fixes"],
+            loaded["drawn"],
+            t0.elapsed().as_millis()
+        );
+        Replayed {
+            _dir: dir,
+            _tracker: tracker,
+            server,
+            browser,
+            loaded,
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_stored_flight_loads_decimated_with_its_charts_phase_marks_and_exports() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let r = Replayed::open().await;
+    assert!(r.loaded["drawn"].as_u64().unwrap() <= 4000);
     // The charts: the altitude profile of the whole flight, and the winds measured on its
     // ascent beside the forecast.
-    let charts = browser
+    let charts = r.browser
         .js("const a = document.getElementById('alt-chart'), w = document.getElementById('wind-chart'); \
              return { alt: +a.dataset.points, measured: +w.dataset.measured, forecast: +w.dataset.forecast };")
         .await;
@@ -86,7 +114,8 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         Duration::from_secs(5),
         "phase marks on the seek bar",
         || async {
-            let m = browser
+            let m = r
+                .browser
                 .js("return [...document.querySelectorAll('.seek-mark')].map(m => m.className);")
                 .await;
             (m.as_array().is_some_and(|a| a.len() >= 3)).then_some(m)
@@ -97,7 +126,8 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         assert!(marks.to_string().contains(kind), "{kind} mark in {marks}");
     }
     // Every export link answers with a file.
-    let exports = browser
+    let exports = r
+        .browser
         .js(
             "return Promise.all([...document.querySelectorAll('a.export')].map(a => \
                fetch(a.href).then(r => [a.textContent, r.status]))).then(x => x);",
@@ -108,7 +138,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         serde_json::json!([["GPX", 200], ["KML", 200], ["CSV", 200], ["GEOJSON", 200]])
     );
     // Picking it in the flights list shows the same flight.
-    browser
+    r.browser
         .client
         .find(Locator::Css("li.flight[data-flight='1']"))
         .await
@@ -117,7 +147,14 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .await
         .unwrap();
 
-    browser
+    r.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_replay_grows_the_track_pauses_and_seeks_with_live_predictions() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let r = Replayed::open().await;
+    r.browser
         .client
         .find(Locator::Css("#replay-speed"))
         .await
@@ -125,7 +162,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .select_by_value("100")
         .await
         .unwrap();
-    browser
+    r.browser
         .client
         .find(Locator::Id("replay-play"))
         .await
@@ -133,16 +170,16 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .click()
         .await
         .unwrap();
-    browser
+    r.browser
         .client
-        .send_alert_text(&token(&server))
+        .send_alert_text(&token(&r.server))
         .await
         .unwrap();
-    browser.client.accept_alert().await.unwrap();
+    r.browser.client.accept_alert().await.unwrap();
 
     // Cut back to the start, then growing fix by fix.
     let early = wait_for(Duration::from_secs(10), "the replay restarting", || async {
-        let v = browser.js(STATE).await;
+        let v = r.browser.js(STATE).await;
         let n = v["fixes"].as_u64().unwrap_or(u64::MAX);
         (n > 0 && n < 1000).then_some(v)
     })
@@ -151,7 +188,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         Duration::from_secs(20),
         "the replayed track growing",
         || async {
-            let v = browser.js(STATE).await;
+            let v = r.browser.js(STATE).await;
             (v["fixes"].as_u64().unwrap_or(0) > early["fixes"].as_u64().unwrap() + 100
                 && v["drawn"].as_u64().unwrap_or(0) > early["drawn"].as_u64().unwrap())
             .then_some(v)
@@ -162,7 +199,8 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         "console: replay grew the track from {} to {} fixes",
         early["fixes"], later["fixes"]
     );
-    let badge = browser
+    let badge = r
+        .browser
         .js("return [...document.querySelectorAll('li.flight .activity')].map(b => b.textContent);")
         .await;
     assert_eq!(
@@ -170,7 +208,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         serde_json::json!(["replay"]),
         "the list shows the replay"
     );
-    browser
+    r.browser
         .client
         .find(Locator::Id("replay-pause"))
         .await
@@ -179,9 +217,9 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .await
         .unwrap();
     tokio::time::sleep(Duration::from_millis(800)).await;
-    let paused = browser.js(STATE).await;
+    let paused = r.browser.js(STATE).await;
     tokio::time::sleep(Duration::from_millis(1000)).await;
-    let still = browser.js(STATE).await;
+    let still = r.browser.js(STATE).await;
     assert_eq!(
         paused["fixes"], still["fixes"],
         "paused replay stops the track"
@@ -189,7 +227,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
 
     // A click in the middle of the seek bar jumps to half way through the flight: the
     // track is cut back to that point (about half the fixes) and grows again on play.
-    browser
+    r.browser
         .client
         .find(Locator::Id("seek"))
         .await
@@ -197,14 +235,14 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         .click()
         .await
         .unwrap();
-    let total = loaded["fixes"].as_u64().unwrap();
+    let total = r.loaded["fixes"].as_u64().unwrap();
     let half = wait_for(Duration::from_secs(10), "the seek to half way", || async {
-        let v = browser.js(STATE).await;
+        let v = r.browser.js(STATE).await;
         let n = v["fixes"].as_u64().unwrap_or(0);
         (n > total * 4 / 10 && n < total * 6 / 10).then_some(v)
     })
     .await;
-    browser
+    r.browser
         .client
         .find(Locator::Id("replay-play"))
         .await
@@ -216,7 +254,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         Duration::from_secs(20),
         "the track growing after the seek",
         || async {
-            let v = browser.js(STATE).await;
+            let v = r.browser.js(STATE).await;
             (v["fixes"].as_u64().unwrap_or(0) > half["fixes"].as_u64().unwrap() + 100).then_some(())
         },
     )
@@ -228,7 +266,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
             Duration::from_secs(15),
             "live predictions on the map",
             || async {
-                let v = browser
+                let v = r.browser
             .js("return { landing: document.querySelectorAll('path.hw-live-landing').length, \
                           release: document.querySelectorAll('path.hw-live-release').length };")
             .await;
@@ -237,7 +275,7 @@ async fn a_replayed_flight_grows_its_track_on_the_map() {
         )
         .await;
     println!("console: live prediction markers {predicted}");
-    let shot = browser.screenshot("console-replay.png").await;
+    let shot = r.browser.screenshot("console-replay.png").await;
     println!("console: screenshot {}", shot.display());
-    browser.close().await;
+    r.browser.close().await;
 }
