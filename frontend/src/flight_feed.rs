@@ -323,6 +323,7 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
             }
             dispatch.dispatch(Action::Job(job));
         }
+        LiveMessage::Replay { replay, .. } => dispatch.dispatch(Action::Replay(replay)),
     }
 }
 

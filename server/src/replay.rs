@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use homeward_wire::{FlightEvent, JobProgress, LiveMessage, ReplayControl, ReplayState};
+use homeward_wire::{FlightEvent, LiveMessage, ReplayControl, ReplayState};
 use tokio::sync::Notify;
 use tokio::time::Instant;
 
@@ -203,29 +203,11 @@ async fn load(store: &Store, flight_id: i64) -> Result<Vec<Record>, ReplayError>
     Ok(records)
 }
 
-/// A replay is reported as a background job of kind `replay`, keyed by the flight
-/// (`job_id` = −flight id, so it never collides with numbered jobs), its state in `result`.
-fn push_state(hub: &Hub, state: &ReplayState, job_state: &str) {
-    let progress = if state.duration_ms > 0 {
-        state.position_ms as f64 / state.duration_ms as f64
-    } else {
-        1.0
-    };
-    hub.publish(&LiveMessage::Job {
-        job: JobProgress {
-            job_id: -state.flight_id,
-            kind: "replay".into(),
-            state: job_state.into(),
-            progress,
-            message: format!(
-                "replay of flight {} at {}×, {:.0} s of {:.0} s",
-                state.flight_id,
-                state.speed,
-                state.position_ms as f64 / 1000.0,
-                state.duration_ms as f64 / 1000.0
-            ),
-            result: serde_json::to_value(state).ok(),
-        },
+/// Tells every console where the replay is.
+fn push_state(hub: &Hub, state: &ReplayState, replay_state: &str) {
+    hub.publish(&LiveMessage::Replay {
+        state: replay_state.into(),
+        replay: state.clone(),
     });
 }
 

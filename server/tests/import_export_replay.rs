@@ -387,13 +387,13 @@ async fn a_replay_streams_the_flight_in_order_and_obeys_pause_and_seek() {
 
     let r = control(&server, id, serde_json::json!({"action": "stop"})).await;
     assert_eq!(r.status(), 200);
-    // Consoles hear of it: the replay's state rides the live stream as a `replay` job.
+    // Consoles hear of it on the live stream.
     let stopped = tokio::time::timeout(Duration::from_secs(5), async {
         loop {
             let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
-            if let Ok(LiveMessage::Job { job }) = serde_json::from_str(&text) {
-                if job.kind == "replay" && job.state == "cancelled" {
-                    return serde_json::from_value::<ReplayState>(job.result.unwrap()).unwrap();
+            if let Ok(LiveMessage::Replay { state, replay }) = serde_json::from_str(&text) {
+                if state == "cancelled" {
+                    return replay;
                 }
             }
         }

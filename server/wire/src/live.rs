@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Fix, FlightEvent, GeoPoint};
+use crate::{Fix, FlightEvent, GeoPoint, ReplayState};
 
 /// A message pushed to every console over `GET /api/live` (WebSocket, JSON text frames),
 /// tagged by `"type"`.
@@ -10,17 +10,29 @@ use crate::{Fix, FlightEvent, GeoPoint};
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum LiveMessage {
     /// A new fix was stored for `flight_id`; `source` is the link (`tracker`, `autopilot`).
-    Fix { flight_id: i64, source: String, fix: Fix },
+    Fix {
+        flight_id: i64,
+        source: String,
+        fix: Fix,
+    },
     /// The autopilot's latest reported state.
-    Status { flight_id: i64, status: AutopilotStatus },
+    Status {
+        flight_id: i64,
+        status: AutopilotStatus,
+    },
     /// A freshly recomputed live prediction.
-    Prediction { flight_id: i64, prediction: LivePrediction },
+    Prediction {
+        flight_id: i64,
+        prediction: LivePrediction,
+    },
     /// Health of one link, sent when it changes and at least every few seconds.
     Link { health: LinkHealth },
     /// A new flight event.
     Event { event: FlightEvent },
     /// Progress of a background job (simulation, Monte Carlo, mission upload).
     Job { job: JobProgress },
+    /// A replay's position and speed; `state` is `running`, `paused`, `done` or `cancelled`.
+    Replay { state: String, replay: ReplayState },
 }
 
 /// The autopilot's state as decoded from its MAVLink telemetry.

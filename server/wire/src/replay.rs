@@ -7,10 +7,14 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "action", rename_all = "snake_case")]
 pub enum ReplayControl {
     /// Start or resume at `speed` × real time (1–100).
-    Play { speed: f64 },
+    Play {
+        speed: f64,
+    },
     Pause,
     /// Jump to `position_ms` after the flight's first record.
-    Seek { position_ms: i64 },
+    Seek {
+        position_ms: i64,
+    },
     Stop,
 }
 
