@@ -117,6 +117,25 @@ impl Console {
         self.browser.client.perform_actions(drag).await.unwrap();
     }
 
+    /// Clicks the map (dx, dy) px from its centre.
+    async fn click_map(&self, dx: f64, dy: f64) {
+        let map = self.browser.client.find(Locator::Id("map")).await.unwrap();
+        let click = MouseActions::new("mouse".into())
+            .then(PointerAction::MoveToElement {
+                element: map,
+                duration: None,
+                x: dx,
+                y: dy,
+            })
+            .then(PointerAction::Down {
+                button: MOUSE_BUTTON_LEFT,
+            })
+            .then(PointerAction::Up {
+                button: MOUSE_BUTTON_LEFT,
+            });
+        self.browser.client.perform_actions(click).await.unwrap();
+    }
+
     /// Frames the guided descent (where the drags happen) and waits for the view to settle.
     async fn show_descent(&self) {
         self.click("fit-descent").await;
@@ -380,5 +399,46 @@ async fn an_uploaded_sounding_becomes_the_wind_source() {
     )
     .await;
     assert_ne!(after["d"], before["d"], "the wind chart shows the sounding");
+    c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_map_click_sets_the_target_or_in_launch_mode_the_launch() {
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, _) = Console::open().await;
+    c.show_descent().await;
+    let inputs = "return { target: document.getElementById('target-lat').value, \
+        launch: document.getElementById('launch-lat').value };";
+    let before = c.browser.js(inputs).await;
+    // 120 px above the map's centre (clear of the side panel and the flight panel).
+    c.click_map(100.0, -120.0).await;
+    let moved = wait_for(
+        Duration::from_secs(5),
+        "the target at the click",
+        || async {
+            let v = c.browser.js(inputs).await;
+            (v["target"] != before["target"]).then_some(v)
+        },
+    )
+    .await;
+    assert_eq!(moved["launch"], before["launch"], "the launch stays");
+    let lat = |v: &serde_json::Value, k: &str| v[k].as_str().unwrap().parse::<f64>().unwrap();
+    assert!(
+        lat(&moved, "target") > lat(&before, "target"),
+        "clicked north of the centre"
+    );
+
+    c.click("click-launch").await;
+    c.click_map(100.0, 120.0).await;
+    let launched = wait_for(
+        Duration::from_secs(5),
+        "the launch at the click",
+        || async {
+            let v = c.browser.js(inputs).await;
+            (v["launch"] != before["launch"]).then_some(v)
+        },
+    )
+    .await;
+    assert_eq!(launched["target"], moved["target"], "the target stays");
     c.browser.close().await;
 }
