@@ -13,16 +13,7 @@ impl Store {
         kind: &str,
         message: &str,
     ) -> anyhow::Result<FlightEvent> {
-        let id = sqlx::query!(
-            "INSERT INTO events (flight_id, time_ms, kind, message) VALUES (?, ?, ?, ?)",
-            flight_id,
-            time_ms,
-            kind,
-            message
-        )
-        .execute(&self.pool)
-        .await?
-        .last_insert_rowid();
+        let id = insert_event(&self.pool, flight_id, time_ms, kind, message).await?;
         Ok(FlightEvent {
             id,
             flight_id,
@@ -43,4 +34,24 @@ impl Store {
         .await?;
         Ok(rows)
     }
+}
+
+/// The one INSERT of an event, on the pool or inside an ingest transaction.
+pub(super) async fn insert_event<'e>(
+    db: impl sqlx::SqliteExecutor<'e>,
+    flight_id: i64,
+    time_ms: i64,
+    kind: &str,
+    message: &str,
+) -> anyhow::Result<i64> {
+    Ok(sqlx::query!(
+        "INSERT INTO events (flight_id, time_ms, kind, message) VALUES (?, ?, ?, ?)",
+        flight_id,
+        time_ms,
+        kind,
+        message
+    )
+    .execute(db)
+    .await?
+    .last_insert_rowid())
 }

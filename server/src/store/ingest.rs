@@ -101,16 +101,10 @@ impl Store {
                     }
                     Observation::Event { kind, message } => {
                         let time_ms = rec.received_at_ms;
-                        let id = sqlx::query!(
-                            "INSERT INTO events (flight_id, time_ms, kind, message) VALUES (?, ?, ?, ?)",
-                            flight_id,
-                            time_ms,
-                            kind,
-                            message
+                        let id = super::events::insert_event(
+                            &mut *tx, flight_id, time_ms, &kind, &message,
                         )
-                        .execute(&mut *tx)
-                        .await?
-                        .last_insert_rowid();
+                        .await?;
                         stored.events.push(FlightEvent {
                             id,
                             flight_id,
