@@ -30,6 +30,7 @@ pub struct FileConfig {
     pub tile_url: Option<String>,
     pub tile_attribution: Option<String>,
     pub wind: Option<PathBuf>,
+    pub mbtiles: Option<PathBuf>,
 }
 
 impl FileConfig {
@@ -54,6 +55,8 @@ pub struct ServeConfig {
     pub tile_attribution: Option<String>,
     /// GFS GRIB2 dataset for predictions.
     pub wind: Option<PathBuf>,
+    /// Offline tiles served at /tiles.
+    pub mbtiles: Option<PathBuf>,
     /// Simulated seconds per real second of the demo flight (used when no device is given).
     pub demo_speed: f64,
 }
@@ -96,6 +99,7 @@ pub fn resolve(
         tile_url: tile_url.or(file.tile_url),
         tile_attribution: file.tile_attribution,
         wind: file.wind,
+        mbtiles: file.mbtiles,
         demo_speed: DEFAULT_DEMO_SPEED,
     })
 }

@@ -48,6 +48,9 @@ struct ServeArgs {
     /// GFS GRIB2 file with the winds for predictions (HGT, UGRD, VGRD on isobaric levels).
     #[arg(long, env = "HOMEWARD_WIND")]
     wind: Option<PathBuf>,
+    /// MBTiles file of offline map tiles, served to the console at /tiles/{z}/{x}/{y}.
+    #[arg(long, env = "HOMEWARD_MBTILES")]
+    mbtiles: Option<PathBuf>,
     /// Simulated seconds per real second for the demo flight (when no device is given).
     #[arg(long, env = "HOMEWARD_DEMO_SPEED", default_value_t = homeward_server::config::DEFAULT_DEMO_SPEED)]
     demo_speed: f64,
@@ -84,6 +87,7 @@ fn main() -> anyhow::Result<()> {
     let cfg = config::ServeConfig {
         demo_speed: a.demo_speed,
         wind: a.wind.or(cfg.wind.clone()),
+        mbtiles: a.mbtiles.or(cfg.mbtiles.clone()),
         ..cfg
     };
     anyhow::ensure!(

@@ -36,6 +36,11 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         }
         None => None,
     };
+    let tiles_configured = cfg.mbtiles.is_some();
+    let tiles = match &cfg.mbtiles {
+        Some(path) => Some(crate::tiles::MbTiles::open(path).await?),
+        None => None,
+    };
     let hub = Hub::new();
     let ctx = LinkContext {
         store: store.clone(),
@@ -111,9 +116,10 @@ pub async fn serve(cfg: ServeConfig) -> anyhow::Result<()> {
         mission_lock: Default::default(),
         wind,
         jobs: Default::default(),
+        tiles,
         console: ConsoleConfig {
             tile_url: cfg.tile_url.clone(),
-            offline_tiles: false,
+            offline_tiles: tiles_configured,
             tile_attribution: cfg.tile_attribution.clone(),
         },
     };

@@ -43,6 +43,8 @@ pub struct AppState {
     pub mission_lock: std::sync::Arc<tokio::sync::Mutex<()>>,
     pub console: ConsoleConfig,
     pub jobs: crate::jobs::Jobs,
+    /// Offline tiles (`--mbtiles`), when a file was given.
+    pub tiles: Option<crate::tiles::MbTiles>,
     /// The forecast dataset (`--wind`), when one was loaded.
     pub wind: Option<crate::wind::Dataset>,
 }
@@ -67,6 +69,7 @@ pub fn router(state: AppState, static_dir: &Path) -> Router {
         ));
     Router::new()
         .nest("/api", api)
+        .merge(crate::tiles::router())
         .with_state(state)
         .fallback_service(console)
 }

@@ -107,7 +107,8 @@ impl Store {
     pub async fn flights(&self) -> anyhow::Result<Vec<Flight>> {
         let rows = sqlx::query!(
             r#"SELECT f.id AS "id!", f.name, f.created_at_ms,
-                      (SELECT COUNT(*) FROM fixes x WHERE x.flight_id = f.id) AS "fix_count!: i64"
+                      (SELECT COUNT(*) FROM fixes x WHERE x.flight_id = f.id) AS "fix_count!: i64",
+                      (SELECT MAX(r.received_at_ms) FROM raw_records r WHERE r.flight_id = f.id) AS "last_record_ms: i64"
                FROM flights f WHERE f.deleted = 0 ORDER BY f.id"#
         )
         .fetch_all(&self.pool)
@@ -119,6 +120,7 @@ impl Store {
                 name: r.name,
                 created_at_ms: r.created_at_ms,
                 fix_count: r.fix_count,
+                last_record_ms: r.last_record_ms,
             })
             .collect())
     }

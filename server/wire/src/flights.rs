@@ -25,6 +25,9 @@ pub struct Flight {
     pub created_at_ms: i64,
     /// Number of stored fixes (all sources).
     pub fix_count: i64,
+    /// Arrival time of the flight's newest raw record, Unix ms: recent means live.
+    #[serde(default)]
+    pub last_record_ms: Option<i64>,
 }
 
 /// Body of `GET /api/flights/{id}/track`.
