@@ -6,7 +6,7 @@
 
 mod support;
 
-use std::sync::Mutex;
+use tokio::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use fantoccini::actions::{InputSource, MouseActions, PointerAction, MOUSE_BUTTON_LEFT};
@@ -41,7 +41,7 @@ const COUNTS: &str = "if (!document.getElementById('plan-summary')) return { cor
     target_lat: document.getElementById('target-lat').value };";
 
 /// One browser at a time.
-static TURN: Mutex<()> = Mutex::new(());
+static TURN: Mutex<()> = Mutex::const_new(());
 
 /// A server (with a silent tracker the test may write to) and a browser showing the
 /// console with its plan drawn.
@@ -145,7 +145,7 @@ impl Console {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_plan_draws_one_burst_two_landing_regions_and_the_counted_corridors() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, first) = Console::open().await;
     // One burst marker, a nominal and a robust landing region, and as many corridor
     // polygons on the map as the plan summary counts.
@@ -178,7 +178,7 @@ async fn the_plan_draws_one_burst_two_landing_regions_and_the_counted_corridors(
 
 #[tokio::test(flavor = "multi_thread")]
 async fn dragging_the_target_moves_the_corridors_but_not_the_landing_region() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     c.show_descent().await;
     let before = c.browser.js(COUNTS).await;
@@ -212,7 +212,7 @@ async fn dragging_the_target_moves_the_corridors_but_not_the_landing_region() {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn dragging_a_waypoint_bends_the_guided_path_and_keeps_the_corridors() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     c.show_descent().await;
     // Dragging the first waypoint 25 px north bends the guided path; the corridors stay.
@@ -237,7 +237,7 @@ async fn dragging_a_waypoint_bends_the_guided_path_and_keeps_the_corridors() {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_unit_switch_changes_the_flight_panel_the_inputs_and_the_plan_summary() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (mut c, _) = Console::open().await;
     // A fix from the tracker gives the flight panel an altitude to show.
     for i in 0..3 {
@@ -289,7 +289,7 @@ async fn the_unit_switch_changes_the_flight_panel_the_inputs_and_the_plan_summar
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_altitude_slider_shows_one_stage_and_the_toggle_hides_all_corridors() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     // The altitude slider shows one stage's corridor (nominal and robust) at a time.
     let set_slider = |v: u32| {
@@ -338,7 +338,7 @@ async fn the_altitude_slider_shows_one_stage_and_the_toggle_hides_all_corridors(
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_browser_monte_carlo_draws_one_landing_per_descent() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     // Monte Carlo in the browser: one scatter point per simulated descent.
     let t_mc = Instant::now();
@@ -371,7 +371,7 @@ async fn the_browser_monte_carlo_draws_one_landing_per_descent() {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn an_uploaded_sounding_becomes_the_wind_source() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     // Uploading a sounding (a real Wyoming TEXT:LIST file) makes it the wind source.
     let wind_d = "return { format: document.getElementById('wind-format').value, \
@@ -404,7 +404,7 @@ async fn an_uploaded_sounding_becomes_the_wind_source() {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_map_click_sets_the_target_or_in_launch_mode_the_launch() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let (c, _) = Console::open().await;
     c.show_descent().await;
     let inputs = "return { target: document.getElementById('target-lat').value, \

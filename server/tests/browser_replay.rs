@@ -7,7 +7,7 @@ mod support;
 
 use std::path::PathBuf;
 use std::process::Command;
-use std::sync::Mutex;
+use tokio::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use fantoccini::Locator;
@@ -36,7 +36,7 @@ const STATE: &str = "const s = document.getElementById('status'); \
       alt: document.getElementById('flight-alt').textContent };";
 
 /// One browser at a time.
-static TURN: Mutex<()> = Mutex::new(());
+static TURN: Mutex<()> = Mutex::const_new(());
 
 /// A server holding the imported EOSS-340 flight and a browser showing it loaded.
 struct Replayed {
@@ -95,7 +95,7 @@ impl Replayed {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_stored_flight_loads_decimated_with_its_charts_phase_marks_and_exports() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let r = Replayed::open().await;
     assert!(r.loaded["drawn"].as_u64().unwrap() <= 4000);
     // The charts: the altitude profile of the whole flight, and the winds measured on its
@@ -152,7 +152,7 @@ async fn a_stored_flight_loads_decimated_with_its_charts_phase_marks_and_exports
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_replay_grows_the_track_pauses_and_seeks_with_live_predictions() {
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = TURN.lock().await;
     let r = Replayed::open().await;
     r.browser
         .client
