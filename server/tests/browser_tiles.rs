@@ -100,3 +100,75 @@ async fn failing_tiles_never_show_as_broken_images() {
     assert_eq!(v["source"], "tiles");
     browser.close().await;
 }
+
+/// An MBTiles file covering the console's start view (zoom 12 around Deer Trail, tile
+/// 864/1556) with the 1×1 PNG, rows in TMS order as the format stores them.
+async fn mbtiles(path: &std::path::Path) {
+    let opts = sqlx::sqlite::SqliteConnectOptions::new()
+        .filename(path)
+        .create_if_missing(true);
+    let db = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+    sqlx::query("CREATE TABLE metadata (name TEXT, value TEXT)")
+        .execute(&db)
+        .await
+        .unwrap();
+    sqlx::query("CREATE TABLE tiles (zoom_level INTEGER, tile_column INTEGER, tile_row INTEGER, tile_data BLOB)")
+        .execute(&db)
+        .await
+        .unwrap();
+    sqlx::query("INSERT INTO metadata VALUES ('format', 'png')")
+        .execute(&db)
+        .await
+        .unwrap();
+    for x in 856..873 {
+        for y in 1548..1565 {
+            sqlx::query("INSERT INTO tiles VALUES (12, ?, ?, ?)")
+                .bind(x)
+                .bind((1 << 12) - 1 - y)
+                .bind(&PNG_1X1[..])
+                .execute(&db)
+                .await
+                .unwrap();
+        }
+    }
+    db.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn offline_tiles_come_from_the_servers_mbtiles_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("deer-trail.mbtiles");
+    mbtiles(&file).await;
+    let tracker = FakeSerial::new();
+    let server = Server::start(
+        dir.path(),
+        &[
+            "--tracker",
+            &tracker.path,
+            "--mbtiles",
+            file.to_str().unwrap(),
+        ],
+    );
+    let browser = Browser::start().await;
+    browser.client.goto(&server.base).await.unwrap();
+    let script = format!(
+        "const imgs = [...document.querySelectorAll('img.leaflet-tile')]; \
+         return {{ done: imgs.length > 0 && imgs.every(i => i.complete), \
+           served: imgs.filter(i => i.src.startsWith('{base}/tiles/12/') && i.naturalWidth > 0).length, \
+           broken: [...document.images].filter(i => i.complete && i.naturalWidth === 0).map(i => i.src), \
+           source: document.getElementById('status') ? document.getElementById('status').dataset.tiles : '' }};",
+        base = server.base
+    );
+    let v = wait_for(Duration::from_secs(20), "offline tiles loaded", || async {
+        let v = browser.js(&script).await;
+        (v["done"] == true && v["served"].as_u64().unwrap_or(0) > 0).then_some(v)
+    })
+    .await;
+    assert_eq!(
+        v["broken"],
+        serde_json::json!([]),
+        "broken images on the map"
+    );
+    assert_eq!(v["source"], "offline tiles");
+    browser.close().await;
+}
