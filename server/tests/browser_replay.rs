@@ -7,8 +7,8 @@ mod support;
 
 use std::path::PathBuf;
 use std::process::Command;
-use tokio::sync::Mutex;
 use std::time::{Duration, Instant};
+use tokio::sync::Mutex;
 
 use fantoccini::Locator;
 use support::browser::Browser;
