@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use futures_util::StreamExt;
 use homeward_wire::{ApiError, JobProgress, LiveMessage};
-use support::{FakeSerial, Server};
+use support::{repo_root, FakeSerial, Server};
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_cancelled() {
@@ -190,4 +190,111 @@ async fn a_six_dof_run_of_the_thesis_parafoil_comes_back_as_a_csv_time_history()
     }
     // 20 s written every 0.1 s, plus the start.
     assert_eq!(csv.lines().count() - 1, 201);
+}
+
+/// Median of a list of numbers (the middle one, or the mean of the middle two).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    0.5 * (v[(n - 1) / 2] + v[n / 2])
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_monte_carlo_of_the_example_plan_lands_around_the_examples_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let http = reqwest::Client::new();
+    let url = server.url("/api/jobs/montecarlo");
+    let scenario_toml =
+        std::fs::read_to_string(repo_root().join("planner/scenarios/example.toml")).unwrap();
+
+    // A broken scenario is refused before any job starts, naming its line.
+    let resp = http
+        .post(&url)
+        .bearer_auth(server.token())
+        .json(&serde_json::json!({ "runs": 10, "plan": { "scenario_toml": "[launch]\nlat_deg = 'x'" } }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 400);
+    assert!(resp
+        .json::<ApiError>()
+        .await
+        .unwrap()
+        .message
+        .contains("line"));
+
+    let body =
+        serde_json::json!({ "runs": 200, "seed": 3, "plan": { "scenario_toml": scenario_toml } });
+    let resp = http
+        .post(&url)
+        .bearer_auth(server.token())
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 202);
+    let job: JobProgress = resp.json().await.unwrap();
+    let done = tokio::time::timeout(Duration::from_secs(300), async {
+        loop {
+            let j: JobProgress = http
+                .get(server.url(&format!("/api/jobs/{}", job.job_id)))
+                .send()
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap();
+            if j.state != "running" {
+                return j;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    })
+    .await
+    .expect("the job ends");
+    assert_eq!(done.state, "done", "{}", done.message);
+    let result = done.result.unwrap();
+    let summary = &result["summary"];
+    assert_eq!(summary["runs"], 200);
+    assert_eq!(summary["landed"], 200);
+    let target = &summary["scenario"]["target"];
+    assert_eq!(
+        (target["lat_deg"].as_f64(), target["lon_deg"].as_f64()),
+        (Some(39.5450), Some(-103.1630))
+    );
+    assert_eq!(summary["scenario"]["ground_alt_m"], 1500.0);
+    assert_eq!(summary["scenario"]["uncertainty"]["deploy_radius_m"], 300.0);
+    let (c50, c95) = (
+        summary["cep50_m"].as_f64().unwrap(),
+        summary["cep95_m"].as_f64().unwrap(),
+    );
+    assert!(c50 > 0.0 && c50 <= c95);
+
+    let landings: Vec<(f64, f64)> = result["geojson"]["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["role"] == "landing")
+        .map(|f| {
+            let c = &f["geometry"]["coordinates"];
+            (c[0].as_f64().unwrap(), c[1].as_f64().unwrap())
+        })
+        .collect();
+    assert_eq!(landings.len(), 200);
+    let lon = median(landings.iter().map(|p| p.0).collect());
+    let lat = median(landings.iter().map(|p| p.1).collect());
+    let north_m = (lat - 39.5450).to_radians() * 6_371_000.0;
+    let east_m = (lon + 103.1630).to_radians() * 6_371_000.0 * 39.545f64.to_radians().cos();
+    let off_m = north_m.hypot(east_m);
+    // The errors are drawn symmetric about the plan (but the airspeed shortfall), so the
+    // median landing sits near the error-free one. That lands downwind of the target by the
+    // final spiral's drift, under the planner's ~500 m estimate of it plus twice the 15 m
+    // capture radius (pinned in planner sim::from_plan); the 300 m deployment error the
+    // guidance must absorb widens that to about 830 m, so within 1 km.
+    assert!(
+        off_m < 1000.0,
+        "median landing {north_m:.0} m north, {east_m:.0} m east of the target"
+    );
 }

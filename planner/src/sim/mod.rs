@@ -26,6 +26,7 @@ pub mod gps;
 pub mod sitl;
 
 // Scenarios and ensembles.
+pub mod from_plan;
 pub mod layered_wind;
 pub mod montecarlo;
 pub mod perturbed_wind;

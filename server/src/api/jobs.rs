@@ -1,16 +1,20 @@
 //! Jobs: `POST /api/jobs/montecarlo` starts an ensemble of closed-loop descents (the
 //! firmware's guidance flying the kinematic parafoil) and answers at once with the job;
 //! progress comes over the WebSocket; `GET /api/jobs/{id}` reads it, `DELETE` cancels.
+//! With a `plan` it flies the user's mission (see [`homeward_planner::sim::from_plan`]),
+//! otherwise the thesis default.
 
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::routing::{get, post};
 use axum::{Json, Router};
 use axum_extra::extract::WithRejection;
+use homeward_planner::mission::plan_scenario;
+use homeward_planner::sim::from_plan::{ensemble_from_plan, PlannedEnsemble};
 use homeward_planner::sim::kinematic::KinematicParams;
 use homeward_planner::sim::montecarlo::{fly_one, summarize, Ensemble, Plan};
 use homeward_planner::sim::scenario::Scenario;
-use homeward_wire::JobProgress;
+use homeward_wire::{JobProgress, PlanRequest};
 use rayon::prelude::*;
 use serde::Deserialize;
 
@@ -35,6 +39,22 @@ struct MonteCarloRequest {
     runs: usize,
     #[serde(default = "default_seed")]
     seed: u64,
+    /// Fly this mission (as `POST /api/plan` plans it) instead of the thesis default.
+    #[serde(default)]
+    plan: Option<PlanRequest>,
+}
+
+/// Plans the request's mission and turns it into the ensemble to fly; scenario and
+/// planning errors are the caller's (400).
+fn planned_ensemble(
+    dataset: Option<&crate::wind::Dataset>,
+    req: &PlanRequest,
+) -> Result<PlannedEnsemble, ApiError> {
+    let (scenario, wind) = super::plan::load(dataset, req)?;
+    let plan = plan_scenario(&scenario, wind.as_ref())
+        .map_err(|e| ApiError::bad_request(format!("plan: {e}")))?;
+    ensemble_from_plan(&scenario, &plan, wind.as_ref())
+        .map_err(|e| ApiError::bad_request(format!("plan: {e}")))
 }
 
 fn default_runs() -> usize {
@@ -54,18 +74,35 @@ async fn montecarlo(
             req.runs
         )));
     }
+    // Planning is CPU work: off the async workers, and done before the job starts so a
+    // bad scenario is answered with 400.
+    let planned = match req.plan.clone() {
+        Some(plan_req) => {
+            let dataset = state.wind.clone();
+            let p =
+                tokio::task::spawn_blocking(move || planned_ensemble(dataset.as_ref(), &plan_req))
+                    .await
+                    .map_err(|e| anyhow::anyhow!("planner task failed: {e}"))??;
+            Some(p)
+        }
+        None => None,
+    };
     let job = state.jobs.start("montecarlo", &state.hub);
     let first = state
         .jobs
         .get(job.id)
         .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
     tokio::task::spawn_blocking(move || {
-        // The documented default: the thesis parafoil deployed at 3,000 m, thesis uncertainty set.
-        let scenario = Scenario::thesis_default();
+        // Without a plan, the documented default: the thesis parafoil deployed at 3,000 m,
+        // thesis uncertainty set, route planned by the sim scenario itself.
+        let (scenario, route) = match planned {
+            Some(p) => (p.scenario, Some(p.route)),
+            None => (Scenario::thesis_default(), None),
+        };
         let outcome = (|| -> Result<Option<Ensemble>, String> {
             let kin =
                 KinematicParams::identify(&scenario.airframe).map_err(|e| format!("{e:?}"))?;
-            let plan = Plan::new(&scenario, &kin);
+            let plan = route.unwrap_or_else(|| Plan::new(&scenario, &kin));
             let mut results = Vec::with_capacity(req.runs);
             for start in (0..req.runs).step_by(CHUNK) {
                 if job.cancelled() {

@@ -185,12 +185,15 @@ fn paths() -> Value {
             "/api/v1/": tawhiri(),
             "/api/v1": tawhiri(),
             "/api/jobs/montecarlo": {
-                "post": {"summary": "Start a Monte Carlo ensemble of closed-loop guided descents; progress comes over /api/live as jobs",
+                "post": {"summary": "Start a Monte Carlo ensemble of closed-loop guided descents; progress comes over /api/live as jobs; the result is {summary, geojson} with the landing points",
                          "tags": ["planning"], "security": token(),
                          "requestBody": {"required": true, "content": {"application/json": {"schema": {"type": "object",
+                             "additionalProperties": false,
                              "properties": {"runs": {"type": "integer", "minimum": 1, "maximum": 20000, "default": 200},
-                                            "seed": {"type": "integer", "minimum": 0, "default": 1}}}}}},
-                         "responses": {"202": ok("The job, running", "JobProgress"), "400": error("runs out of range"),
+                                            "seed": {"type": "integer", "minimum": 0, "default": 1},
+                                            "plan": {"allOf": [schema("PlanRequest")],
+                                                     "description": "Fly this mission as /api/plan plans it: the thesis parafoil released 500 m above the planned deployment, told the planned waypoints and target, in the scenario's wind column, with the scenario's uncertainty set drawn per run. Without it, the thesis default scenario (3,000 m deployment near 40 N 88 W)."}}}}}},
+                         "responses": {"202": ok("The job, running", "JobProgress"), "400": error("runs out of range, or a bad plan scenario or wind file (the message names the line)"),
                                        "401": error("Missing or wrong token")}}
             },
             "/api/jobs/simulate": {

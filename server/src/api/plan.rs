@@ -27,7 +27,7 @@ pub fn router() -> Router<AppState> {
 type Body = WithRejection<Json<PlanRequest>, ApiError>;
 
 /// The scenario and its wind field; errors name the line or the missing piece.
-fn load(
+pub(super) fn load(
     dataset: Option<&crate::wind::Dataset>,
     req: &PlanRequest,
 ) -> Result<(Scenario, Box<dyn WindField>), ApiError> {
