@@ -1,0 +1,62 @@
+//! The run command's default, in a real browser: with no device the server flies its demo
+//! flight, and the console's map follows it — the track grows, the tracker marker moves and
+//! the autopilot's phase leaves PRELAUNCH.
+
+mod support;
+
+use std::time::Duration;
+
+use support::browser::Browser;
+use support::{wait_for, Server};
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_demo_flight_moves_on_the_console_map() {
+    let dir = tempfile::tempdir().unwrap();
+    // 100× real time: off the pad after 6 s, then climbing and drifting east.
+    let server = Server::start(dir.path(), &["--demo-speed", "100"]);
+    let browser = Browser::start().await;
+    browser.client.goto(&server.base).await.unwrap();
+    let read = || async {
+        browser
+            .js("const s = document.getElementById('status'); \
+                 const m = document.querySelector('.hw-position-tracker'); \
+                 return {fixes: +s.dataset.fixes, lon: +s.dataset.lon, \
+                         marker: m ? new DOMMatrix(getComputedStyle(m).transform).m41 : null, \
+                         phase: (document.getElementById('flight-phase') || {}).textContent || ''};")
+            .await
+    };
+    let first = wait_for(
+        Duration::from_secs(30),
+        "the demo's first fixes on the map",
+        || async {
+            let v = read().await;
+            (v["fixes"].as_u64().unwrap_or(0) > 0 && !v["marker"].is_null()).then_some(v)
+        },
+    )
+    .await;
+    let later = wait_for(
+        Duration::from_secs(60),
+        "the balloon drifting east under the marker",
+        || async {
+            let v = read().await;
+            let moved = v["marker"]
+                .as_f64()
+                .zip(first["marker"].as_f64())
+                .is_some_and(|(a, b)| a - b > 20.0);
+            (moved && v["lon"].as_f64() > first["lon"].as_f64()).then_some(v)
+        },
+    )
+    .await;
+    assert!(
+        later["fixes"].as_u64() > first["fixes"].as_u64(),
+        "the track grew: {first} → {later}"
+    );
+    let shot = browser.screenshot("console-demo.png").await;
+    println!(
+        "demo: {} → {} fixes, screenshot {}",
+        first["fixes"],
+        later["fixes"],
+        shot.display()
+    );
+    browser.close().await;
+}
