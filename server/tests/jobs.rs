@@ -9,6 +9,26 @@ use futures_util::StreamExt;
 use homeward_wire::{ApiError, JobProgress, LiveMessage};
 use support::{repo_root, FakeSerial, Server};
 
+/// Polls `GET /api/jobs/{id}` until the job is no longer running.
+async fn until_ended(server: &Server, job_id: i64, within: Duration) -> JobProgress {
+    tokio::time::timeout(within, async {
+        loop {
+            let j: JobProgress = reqwest::get(server.url(&format!("/api/jobs/{job_id}")))
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap();
+            if j.state != "running" {
+                return j;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("job {job_id} did not end within {within:?}"))
+}
+
 #[tokio::test(flavor = "multi_thread")]
 async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_cancelled() {
     let dir = tempfile::tempdir().unwrap();
@@ -105,24 +125,7 @@ async fn a_monte_carlo_job_reports_progress_and_its_cep_and_a_long_one_can_be_ca
         .await
         .unwrap();
     assert_eq!(resp.status(), 202);
-    let ended = tokio::time::timeout(Duration::from_secs(60), async {
-        loop {
-            let j: JobProgress = http
-                .get(server.url(&format!("/api/jobs/{}", long.job_id)))
-                .send()
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
-            if j.state != "running" {
-                return j;
-            }
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-    })
-    .await
-    .unwrap();
+    let ended = until_ended(&server, long.job_id, Duration::from_secs(60)).await;
     assert_eq!(ended.state, "cancelled");
 }
 
@@ -159,24 +162,7 @@ async fn a_six_dof_run_of_the_thesis_parafoil_comes_back_as_a_csv_time_history()
         .unwrap();
     assert_eq!(resp.status(), 202);
     let job: JobProgress = resp.json().await.unwrap();
-    let done = tokio::time::timeout(Duration::from_secs(60), async {
-        loop {
-            let j: JobProgress = http
-                .get(server.url(&format!("/api/jobs/{}", job.job_id)))
-                .send()
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
-            if j.state != "running" {
-                return j;
-            }
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    })
-    .await
-    .unwrap();
+    let done = until_ended(&server, job.job_id, Duration::from_secs(60)).await;
     assert_eq!(done.state, "done", "{}", done.message);
     let csv = done.result.unwrap()["csv"].as_str().unwrap().to_string();
     let header = csv.lines().next().unwrap();
@@ -236,24 +222,7 @@ async fn a_monte_carlo_of_the_example_plan_lands_around_the_examples_target() {
         .unwrap();
     assert_eq!(resp.status(), 202);
     let job: JobProgress = resp.json().await.unwrap();
-    let done = tokio::time::timeout(Duration::from_secs(300), async {
-        loop {
-            let j: JobProgress = http
-                .get(server.url(&format!("/api/jobs/{}", job.job_id)))
-                .send()
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
-            if j.state != "running" {
-                return j;
-            }
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-    })
-    .await
-    .expect("the job ends");
+    let done = until_ended(&server, job.job_id, Duration::from_secs(300)).await;
     assert_eq!(done.state, "done", "{}", done.message);
     let result = done.result.unwrap();
     let summary = &result["summary"];
