@@ -7,6 +7,7 @@ mod support;
 
 use homeward_firmware::geo::GeoPoint;
 use homeward_firmware::guidance::Waypoint;
+use homeward_firmware::storage::RamEeprom;
 use support::nmea::{gps_file, offset, Sample, Track};
 use support::*;
 
@@ -342,10 +343,9 @@ fn a_frozen_altitude_and_corrupted_sentences_are_counted_and_never_flown_on() {
     }
 }
 
-#[test]
-fn a_burst_fires_the_cut_down_and_the_parafoil_deploys_at_the_deployment_altitude() {
-    // The cut-down altitude is never reached: the balloon bursts at 1200 m and the payload
-    // falls at 50 m/s. Sustained sink for BURST_S = 2 s → RELEASE (relay), then DEPLOY at 500 m.
+/// A balloon that bursts at 1200 m (the cut-down altitude is never reached) and falls at
+/// 50 m/s to 450 m: the EEPROM image, the track, and the time of the peak.
+fn burst_at_1200_m() -> (RamEeprom, Track, f64) {
     let mut params = quick_flight_params();
     params
         .set(homeward_firmware::params::Param::CutAltM, 30_000.0)
@@ -361,6 +361,14 @@ fn a_burst_fires_the_cut_down_and_the_parafoil_deploys_at_the_deployment_altitud
         .max_by(|a, b| a.alt_m.total_cmp(&b.alt_m))
         .expect("peak")
         .t_s;
+    (image, track, t_peak)
+}
+
+#[test]
+fn a_burst_fires_the_cut_down_and_the_parafoil_deploys_at_the_deployment_altitude() {
+    // The cut-down altitude is never reached: the balloon bursts at 1200 m and the payload
+    // falls at 50 m/s. Sustained sink for BURST_S = 2 s → RELEASE (relay), then DEPLOY at 500 m.
+    let (image, track, t_peak) = burst_at_1200_m();
     let t_deploy = track
         .samples
         .iter()
@@ -539,21 +547,7 @@ fn passing_a_waypoint_sequences_to_the_next_and_steers_for_it() {
 
 #[test]
 fn a_reset_during_free_fall_resumes_it_and_still_deploys_at_the_deployment_altitude() {
-    let mut params = quick_flight_params();
-    params
-        .set(homeward_firmware::params::Param::CutAltM, 30_000.0)
-        .expect("in range");
-    let image = eeprom_image(&params, None, &[]);
-    let track = Track::start(LAT0, LON0, 100.0)
-        .fly(2, 0.0, 0.0, 0.0)
-        .until_alt(1200.0, 100.0, 0.0, 5.0)
-        .until_alt(450.0, -50.0, 0.0, 5.0);
-    let t_peak = track
-        .samples
-        .iter()
-        .max_by(|a, b| a.alt_m.total_cmp(&b.alt_m))
-        .expect("peak")
-        .t_s;
+    let (image, track, t_peak) = burst_at_1200_m();
     // Power is lost 7 s after the burst (FREE_FALL since about 4 s) and comes back at once.
     let t_reset = t_peak + 7.0;
     let (before, after): (Vec<Sample>, Vec<Sample>) =

@@ -9,6 +9,19 @@ use futures_util::StreamExt;
 use homeward_wire::{ApiError, JobProgress, LiveMessage};
 use support::{repo_root, FakeSerial, Server};
 
+/// Starts a job with the token and returns its first progress (202 Accepted).
+async fn start(server: &Server, url: &str, body: &serde_json::Value) -> JobProgress {
+    let resp = reqwest::Client::new()
+        .post(url)
+        .bearer_auth(server.token())
+        .json(body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 202, "job not accepted");
+    resp.json().await.unwrap()
+}
+
 /// Polls `GET /api/jobs/{id}` until the job is no longer running.
 async fn until_ended(server: &Server, job_id: i64, within: Duration) -> JobProgress {
     tokio::time::timeout(within, async {
@@ -153,15 +166,7 @@ async fn a_six_dof_run_of_the_thesis_parafoil_comes_back_as_a_csv_time_history()
         .starts_with("inputs:"));
 
     let body = serde_json::json!({ "airframe": "thesis-parafoil", "duration_s": 20.0, "inputs": ["da:0.1:1:2"] });
-    let resp = http
-        .post(&url)
-        .bearer_auth(server.token())
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(resp.status(), 202);
-    let job: JobProgress = resp.json().await.unwrap();
+    let job = start(&server, &url, &body).await;
     let done = until_ended(&server, job.job_id, Duration::from_secs(60)).await;
     assert_eq!(done.state, "done", "{}", done.message);
     let csv = done.result.unwrap()["csv"].as_str().unwrap().to_string();
@@ -213,15 +218,7 @@ async fn a_monte_carlo_of_the_example_plan_lands_around_the_examples_target() {
 
     let body =
         serde_json::json!({ "runs": 200, "seed": 3, "plan": { "scenario_toml": scenario_toml } });
-    let resp = http
-        .post(&url)
-        .bearer_auth(server.token())
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(resp.status(), 202);
-    let job: JobProgress = resp.json().await.unwrap();
+    let job = start(&server, &url, &body).await;
     let done = until_ended(&server, job.job_id, Duration::from_secs(300)).await;
     assert_eq!(done.state, "done", "{}", done.message);
     let result = done.result.unwrap();
