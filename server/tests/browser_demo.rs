@@ -18,7 +18,9 @@ async fn the_demo_flight_moves_on_the_console_map() {
     browser.client.goto(&server.base).await.unwrap();
     let read = || async {
         browser
+            // Before the console's first render there is no status element yet.
             .js("const s = document.getElementById('status'); \
+                 if (!s) return {fixes: 0, lon: null, marker: null, phase: ''}; \
                  const m = document.querySelector('.hw-position-tracker'); \
                  return {fixes: +s.dataset.fixes, lon: +s.dataset.lon, \
                          marker: m ? new DOMMatrix(getComputedStyle(m).transform).m41 : null, \
