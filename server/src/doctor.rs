@@ -90,7 +90,7 @@ pub async fn run(cfg: &ServeConfig, console: &crate::console::Console) -> Vec<Ch
         out.push(tracker(t).await);
     }
     match &cfg.chase {
-        Some(ChaseSpec::Nmea(spec)) => out.push(serial_device("chase", spec).await),
+        Some(ChaseSpec::Nmea(spec)) => out.push(serial_device("chase", spec).0),
         Some(ChaseSpec::Gpsd(host)) => out.push(tcp_service("chase", host, "gpsd").await),
         None => {}
     }
@@ -102,11 +102,10 @@ pub async fn run(cfg: &ServeConfig, console: &crate::console::Console) -> Vec<Ch
     }
     match &cfg.autopilot {
         Some(spec) => {
-            let link = serial_device("autopilot", spec).await;
-            let opened = link.level == Level::Ok;
+            let (link, port) = serial_device("autopilot", spec);
             out.push(link);
-            if opened {
-                out.push(autopilot_params(spec, &cfg.data_dir).await);
+            if let Some(port) = port {
+                out.push(autopilot_params(spec, port, &cfg.data_dir).await);
             }
         }
         None if !cfg.trackers.is_empty() => out.push(Check::warn(
@@ -139,7 +138,7 @@ async fn tracker(t: &TrackerSpec) -> Check {
         TrackerSpec::Nmea(spec)
         | TrackerSpec::Tnc2(spec)
         | TrackerSpec::Kiss(spec)
-        | TrackerSpec::Ukhas(spec) => serial_device("tracker", spec).await,
+        | TrackerSpec::Ukhas(spec) => serial_device("tracker", spec).0,
         TrackerSpec::KissTcp(host) => tcp_service("tracker", host, "the KISS TNC (Direwolf)").await,
         TrackerSpec::UkhasUdp(addr) | TrackerSpec::PayloadSummary(addr) => {
             match std::net::UdpSocket::bind(addr) {
@@ -173,18 +172,32 @@ async fn tcp_service(what: &'static str, host: &str, name: &str) -> Check {
 }
 
 /// A serial device exists, this user may open it read-write, and no other program holds it.
-async fn serial_device(what: &'static str, spec: &SerialSpec) -> Check {
+/// Checks a serial device and hands back the port it opened, as the server would open it.
+fn serial_device(
+    what: &'static str,
+    spec: &SerialSpec,
+) -> (Check, Option<tokio_serial::SerialStream>) {
+    match open_device(what, spec) {
+        Ok(port) => (
+            Check::ok(what, format!("{spec} opens read-write")),
+            Some(port),
+        ),
+        Err(check) => (check, None),
+    }
+}
+
+fn open_device(what: &'static str, spec: &SerialSpec) -> Result<tokio_serial::SerialStream, Check> {
     let path = spec.path.display().to_string();
     let meta = match std::fs::metadata(&spec.path) {
         Ok(m) => m,
         Err(e) if e.kind() == ErrorKind::NotFound => {
-            return Check::fail(
+            return Err(Check::fail(
                 what,
                 format!("{path} does not exist"),
                 "plug the device in and look for its name with `ls -l /dev/serial/by-id/`",
-            )
+            ))
         }
-        Err(e) => return Check::fail(what, format!("{path}: {e}"), "check the path"),
+        Err(e) => return Err(Check::fail(what, format!("{path}: {e}"), "check the path")),
     };
     let opened = std::fs::OpenOptions::new()
         .read(true)
@@ -199,30 +212,39 @@ async fn serial_device(what: &'static str, spec: &SerialSpec) -> Check {
                 .flatten()
                 .map(|g| g.name)
                 .unwrap_or_else(|| meta.gid().to_string());
-            return Check::fail(
+            return Err(Check::fail(
                 what,
                 format!("{path}: permission denied (owned by group {group})"),
                 format!(
                     "add this user to that group: `sudo usermod -aG {group} $USER`, then log out and in"
                 ),
-            );
+            ));
         }
-        Err(e) => return Check::fail(what, format!("{path}: {e}"), "check the device"),
+        Err(e) => {
+            return Err(Check::fail(
+                what,
+                format!("{path}: {e}"),
+                "check the device",
+            ))
+        }
     }
     // Opened as the server opens it: exclusive, 8N1 at the given baud.
-    match crate::links::serial::open(spec) {
-        Ok(_) => Check::ok(what, format!("{spec} opens read-write")),
-        Err(e) => Check::fail(
+    crate::links::serial::open(spec).map_err(|e| {
+        Check::fail(
             what,
             format!("{path} cannot be opened as a serial port: {e}"),
             format!("another program may hold it (gpsd, ModemManager, a second homeward): `fuser -v {path}`"),
-        ),
-    }
+        )
+    })
 }
 
 /// The autopilot answers a PARAM_REQUEST_LIST: the link and its baud rate work, and the
 /// vehicle's parameters (what the plan will fly with) are shown.
-async fn autopilot_params(spec: &SerialSpec, data_dir: &Path) -> Check {
+async fn autopilot_params(
+    spec: &SerialSpec,
+    mut port: tokio_serial::SerialStream,
+    data_dir: &Path,
+) -> Check {
     use homeward_firmware::mavlink::msg::{crc_extra, ParamRequestList, ParamValue};
     use homeward_firmware::mavlink::{FrameParser, FrameWriter, COMPONENT_ID, SYSTEM_ID};
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -232,10 +254,6 @@ async fn autopilot_params(spec: &SerialSpec, data_dir: &Path) -> Check {
         .ok()
         .and_then(|t| crate::signing::parse_key(t.trim()))
         .map(crate::signing::Signer::new);
-    let mut port = match crate::links::serial::open(spec) {
-        Ok(p) => p,
-        Err(e) => return Check::fail("params", format!("{spec}: {e}"), "see the autopilot line"),
-    };
     let mut writer = FrameWriter::new(
         crate::mission::GCS_SYSTEM_ID,
         crate::mission::GCS_COMPONENT_ID,
@@ -526,17 +544,33 @@ fn console_files(console: &crate::console::Console) -> Check {
     }
 }
 
-/// Where the map's tiles come from, and that an offline file opens.
+/// Where the map's tiles come from, as the console chooses (a tile URL wins over the offline
+/// file), and that an offline file opens.
 async fn tiles(cfg: &ServeConfig) -> Check {
-    match (&cfg.mbtiles, &cfg.tile_url) {
-        (Some(path), _) => match crate::store::MbTiles::open(path).await {
-            Ok(_) => Check::ok("tiles", format!("offline tiles from {}", path.display())),
-            Err(e) => Check::fail(
+    let url = cfg
+        .tile_url
+        .as_deref()
+        .map(str::trim)
+        .filter(|u| !u.is_empty());
+    if let Some(path) = &cfg.mbtiles {
+        if let Err(e) = crate::store::MbTiles::open(path).await {
+            return Check::fail(
                 "tiles",
                 format!("{e:#}"),
                 "give an MBTiles file (e.g. made with tilemaker or downloaded for the area)",
+            );
+        }
+    }
+    match (&cfg.mbtiles, url) {
+        (Some(path), None) => Check::ok("tiles", format!("offline tiles from {}", path.display())),
+        (Some(path), Some(url)) => Check::warn(
+            "tiles",
+            format!(
+                "online tiles from {url}; the console shows those, not the offline {}",
+                path.display()
             ),
-        },
+            "drop --tile-url to use the offline tiles in the field",
+        ),
         (None, Some(url)) => Check::warn(
             "tiles",
             format!("online tiles from {url}"),

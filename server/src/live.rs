@@ -35,10 +35,9 @@ impl Hub {
         if self.typed.receiver_count() > 0 {
             let _ = self.typed.send(msg.clone());
         }
-        match serde_json::to_string(msg) {
+        if let Some(json) = encode(msg) {
             // No subscriber is not an error: nobody is watching yet.
-            Ok(json) => drop(self.tx.send(json.into())),
-            Err(e) => tracing::error!(error = %e, "cannot encode live message"),
+            drop(self.tx.send(json));
         }
     }
 
@@ -49,4 +48,13 @@ impl Hub {
     pub fn subscribe_typed(&self) -> broadcast::Receiver<LiveMessage> {
         self.typed.subscribe()
     }
+}
+
+/// A live message as the WebSocket carries it (one JSON text frame); the hub encodes each
+/// message once for every console, and a console's on-connect snapshot goes the same way.
+pub fn encode(msg: &LiveMessage) -> Option<Arc<str>> {
+    serde_json::to_string(msg)
+        .inspect_err(|e| tracing::error!(error = %e, "cannot encode live message"))
+        .ok()
+        .map(Into::into)
 }

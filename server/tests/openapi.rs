@@ -121,6 +121,11 @@ async fn the_operations_documented_as_needing_the_token_are_the_ones_refused_wit
             // Everything that changes data is secured; a prediction changes nothing.
             assert!(needs_token || path == "/api/predict", "{method} {path}");
         }
+        assert_eq!(
+            op["responses"].get("401").is_some(),
+            needs_token,
+            "{method} {path}: a secured operation documents its 401, an open one does not"
+        );
         let r = client
             .request(
                 method.to_uppercase().parse().unwrap(),

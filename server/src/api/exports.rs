@@ -11,6 +11,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Path, Query};
+use super::responses::{FlightId, NoFlight};
 use super::{ApiError, AppState};
 use crate::export::{self, Format};
 use crate::store::Store;
@@ -36,10 +37,10 @@ struct ExportQuery {
 macro_rules! export_handler {
     ($name:ident, $format:expr, $path:literal, $media:literal, $summary:literal) => {
         #[utoipa::path(get, path = $path, tag = "exports", summary = $summary,
-            params(("id" = i64, Path, description = "Flight id"), ExportQuery),
+            params(FlightId, ExportQuery),
             responses((status = 200, description = "The file, with a Content-Disposition file name", content_type = $media, body = String),
                       (status = 400, description = "Not a source of the flight", body = homeward_wire::ApiError),
-                      (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+                      NoFlight))]
         async fn $name(
             State(store): State<Store>,
             Path(id): Path<i64>,
@@ -90,7 +91,7 @@ async fn export_file(
     let flight = store
         .flight(id)
         .await?
-        .ok_or_else(|| ApiError::not_found(format!("flight {id} does not exist")))?;
+        .ok_or_else(|| super::flights::no_flight(id))?;
     let disposition = format!(
         "attachment; filename=\"{}\"",
         export::file_name(id, &flight.name, source.as_str(), format)

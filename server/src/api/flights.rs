@@ -7,6 +7,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path, Query};
+use super::responses::{FlightId, NoFlight};
 use super::{ApiError, AppState};
 use crate::links::CurrentFlight;
 use crate::store::{now_ms, FlightPatch, NewFlight, Store, TrackQuery};
@@ -33,9 +34,9 @@ async fn list(State(store): State<Store>) -> Result<Json<Vec<Flight>>, ApiError>
 }
 
 /// One flight
-#[utoipa::path(get, path = "/flights/{id}", tag = "flights", params(("id" = i64, Path, description = "Flight id")),
+#[utoipa::path(get, path = "/flights/{id}", tag = "flights", params(FlightId),
     responses((status = 200, description = "The flight", body = Flight),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn one(State(store): State<Store>, Path(id): Path<i64>) -> Result<Json<Flight>, ApiError> {
     store
         .flight(id)
@@ -76,10 +77,9 @@ fn validate_launch(lat: Option<f64>, lon: Option<f64>) -> Result<(), ApiError> {
 }
 
 /// Create a flight; new data goes to it
-#[utoipa::path(post, path = "/flights", tag = "flights", security(("token" = [])), request_body = NewFlight,
+#[utoipa::path(post, path = "/flights", tag = "flights", request_body = NewFlight,
     responses((status = 201, description = "The new flight", body = Flight),
               (status = 400, description = "Empty or over-long name, launch site out of range", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
               (status = 422, description = "Not a NewFlight (unknown or mistyped field)", body = homeward_wire::ApiError)))]
 async fn create(
     State(store): State<Store>,
@@ -95,12 +95,11 @@ async fn create(
 }
 
 /// Rename a flight or set its launch site
-#[utoipa::path(patch, path = "/flights/{id}", tag = "flights", security(("token" = [])), request_body = FlightPatch,
-    params(("id" = i64, Path, description = "Flight id")),
+#[utoipa::path(patch, path = "/flights/{id}", tag = "flights", request_body = FlightPatch,
+    params(FlightId),
     responses((status = 200, description = "The changed flight", body = Flight),
               (status = 400, description = "Bad field", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn update(
     State(store): State<Store>,
     Path(id): Path<i64>,
@@ -121,11 +120,10 @@ async fn update(
 }
 
 /// Hide a flight (its records stay in the store)
-#[utoipa::path(delete, path = "/flights/{id}", tag = "flights", security(("token" = [])),
-    params(("id" = i64, Path, description = "Flight id")),
+#[utoipa::path(delete, path = "/flights/{id}", tag = "flights",
+    params(FlightId),
     responses((status = 204, description = "Hidden"),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn delete(
     State(store): State<Store>,
     State(current): State<CurrentFlight>,
@@ -142,10 +140,10 @@ async fn delete(
 
 /// The flight's fixes from one source, in time order
 #[utoipa::path(get, path = "/flights/{id}/track", tag = "flights",
-    params(("id" = i64, Path, description = "Flight id"), TrackQuery),
+    params(FlightId, TrackQuery),
     responses((status = 200, description = "The fixes", body = Track),
               (status = 400, description = "Not a source of the flight, reversed time window or max_points 0", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn track(
     State(store): State<Store>,
     Path(id): Path<i64>,
@@ -164,9 +162,7 @@ async fn track(
     if let Some(s) = &q.source {
         super::sources::check_source(&store, id, s).await?;
     }
-    if !store.flight_exists(id).await? {
-        return Err(no_flight(id));
-    }
+    require_flight(&store, id).await?;
     Ok(Json(Track {
         flight_id: id,
         fixes: store.track(id, &q).await?,
@@ -175,19 +171,27 @@ async fn track(
 
 /// The flight's events (phases, link gaps, mission attempts)
 #[utoipa::path(get, path = "/flights/{id}/events", tag = "flights",
-    params(("id" = i64, Path, description = "Flight id")),
+    params(FlightId),
     responses((status = 200, description = "Events in time order", body = Vec<FlightEvent>),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn events(
     State(store): State<Store>,
     Path(id): Path<i64>,
 ) -> Result<Json<Vec<FlightEvent>>, ApiError> {
-    if !store.flight_exists(id).await? {
-        return Err(no_flight(id));
-    }
+    require_flight(&store, id).await?;
     Ok(Json(store.events(id).await?))
 }
 
-fn no_flight(id: i64) -> ApiError {
+/// The 404 of every `/flights/{id}/…` route.
+pub(super) fn no_flight(id: i64) -> ApiError {
     ApiError::not_found(format!("flight {id} does not exist"))
+}
+
+/// Fails with that 404 unless the flight is in the store (and not hidden).
+pub(super) async fn require_flight(store: &Store, id: i64) -> Result<(), ApiError> {
+    if store.flight_exists(id).await? {
+        Ok(())
+    } else {
+        Err(no_flight(id))
+    }
 }

@@ -37,11 +37,10 @@ struct ImportQuery {
 /// Import a recorded flight (raw NMEA log, MAVLink tlog, tracker log, our CSV or GeoJSON export) as a new flight
 ///
 /// The file is the request body; every line or record is kept raw, dated by its own time.
-#[utoipa::path(post, path = "/imports", tag = "flights", security(("token" = [])), params(ImportQuery),
+#[utoipa::path(post, path = "/imports", tag = "flights", params(ImportQuery),
     request_body(content = Vec<u8>, content_type = "application/octet-stream", description = "The file's bytes"),
     responses((status = 201, description = "What was stored", body = ImportSummary),
               (status = 400, description = "Unknown format, bad name, or the file does not parse (the message names the line)", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
               (status = 413, description = "Larger than 256 MiB", body = homeward_wire::ApiError)))]
 async fn upload(
     State(store): State<Store>,

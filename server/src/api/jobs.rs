@@ -74,10 +74,9 @@ fn default_seed() -> u64 {
 ///
 /// Progress comes over `/api/live` as jobs; the result is `{summary, geojson}` with the
 /// landing points. With a `plan` it flies that mission, otherwise the thesis default.
-#[utoipa::path(post, path = "/jobs/montecarlo", tag = "planning", security(("token" = [])), request_body = MonteCarloRequest,
+#[utoipa::path(post, path = "/jobs/montecarlo", tag = "planning", request_body = MonteCarloRequest,
     responses((status = 202, description = "Started", body = JobProgress),
               (status = 400, description = "Bad runs or scenario", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
               (status = 503, description = "Too many jobs or planner computations running", body = homeward_wire::ApiError)))]
 async fn montecarlo(
     State(jobs): State<Jobs>,
@@ -195,10 +194,9 @@ fn default_step() -> f64 {
 /// Start a 6-DOF simulation of an airframe with scripted control pulses
 ///
 /// The CSV time history (as `homeward simulate` writes it) is the job's result.
-#[utoipa::path(post, path = "/jobs/simulate", tag = "planning", security(("token" = [])), request_body = SimulateJob,
+#[utoipa::path(post, path = "/jobs/simulate", tag = "planning", request_body = SimulateJob,
     responses((status = 202, description = "Started", body = JobProgress),
               (status = 400, description = "Bad airframe, duration, step, start or input pulse", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
               (status = 503, description = "Too many jobs running", body = homeward_wire::ApiError)))]
 async fn simulate(
     State(jobs): State<Jobs>,
@@ -315,10 +313,9 @@ async fn one(State(jobs): State<Jobs>, Path(id): Path<i64>) -> Result<Json<JobPr
 }
 
 /// Cancel a job
-#[utoipa::path(delete, path = "/jobs/{id}", tag = "planning", security(("token" = [])),
+#[utoipa::path(delete, path = "/jobs/{id}", tag = "planning",
     params(("id" = i64, Path, description = "Job id")),
     responses((status = 202, description = "Asked to stop"),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
               (status = 404, description = "No such job", body = homeward_wire::ApiError),
               (status = 409, description = "Already ended", body = homeward_wire::ApiError)))]
 async fn cancel(State(jobs): State<Jobs>, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {

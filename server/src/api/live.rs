@@ -48,10 +48,14 @@ async fn forward(
     mut rx: tokio::sync::broadcast::Receiver<std::sync::Arc<str>>,
 ) {
     for health in links {
-        let Ok(json) = serde_json::to_string(&LiveMessage::Link { health }) else {
+        let Some(json) = crate::live::encode(&LiveMessage::Link { health }) else {
             continue;
         };
-        if socket.send(Message::Text(json.into())).await.is_err() {
+        if socket
+            .send(Message::Text(json.as_ref().into()))
+            .await
+            .is_err()
+        {
             return;
         }
     }

@@ -8,6 +8,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path};
+use super::responses::{FlightId, NoFlight};
 use super::state::{AppState, Autopilot};
 use super::ApiError;
 use crate::jobs::Jobs;
@@ -26,12 +27,11 @@ pub fn writes() -> OpenApiRouter<AppState> {
 }
 
 /// Upload waypoints to the autopilot over the MAVLink mission protocol, read them back and compare
-#[utoipa::path(post, path = "/flights/{id}/mission", tag = "mission", security(("token" = [])), request_body = MissionRequest,
-    params(("id" = i64, Path, description = "Flight id")),
+#[utoipa::path(post, path = "/flights/{id}/mission", tag = "mission", request_body = MissionRequest,
+    params(FlightId),
     responses((status = 200, description = "Uploaded and read back identical", body = MissionResult),
               (status = 400, description = "Bad waypoints", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError),
+              NoFlight,
               (status = 409, description = "No autopilot link, link down, not in PRELAUNCH, or another upload running", body = homeward_wire::ApiError),
               (status = 502, description = "The autopilot did not take the mission", body = homeward_wire::ApiError)))]
 async fn upload(
@@ -44,9 +44,7 @@ async fn upload(
     Json(req): Json<MissionRequest>,
 ) -> Result<Json<MissionResult>, ApiError> {
     mission::validate(&req.waypoints).map_err(|e| ApiError::bad_request(e.to_string()))?;
-    if !store.flight_exists(id).await? {
-        return Err(ApiError::not_found(format!("flight {id} does not exist")));
-    }
+    super::flights::require_flight(&store, id).await?;
     let Some(uplink) = autopilot.uplink.clone() else {
         return Err(ApiError::conflict(
             "no autopilot link is configured (start homeward with --autopilot PATH[:BAUD])",

@@ -15,6 +15,7 @@ mod mission;
 pub mod openapi;
 mod plan;
 mod replay;
+mod responses;
 mod sources;
 pub mod state;
 mod system;
@@ -36,28 +37,36 @@ use crate::auth::Token;
 /// Every `/api` route with its documentation, token check included, before the state is
 /// given.
 fn api(token: Token) -> OpenApiRouter<AppState> {
-    let writes = flights::writes()
-        .merge(imports::writes())
-        .merge(mission::writes())
-        .merge(jobs::writes())
-        .merge(plan::writes())
-        .merge(replay::writes())
-        .merge(system::writes())
-        .route_layer(axum::middleware::from_fn_with_state(
-            token,
-            auth::require_token,
-        ));
-    flights::reads()
-        .merge(live::reads())
-        .merge(exports::reads())
-        .merge(jobs::reads())
-        .merge(plan::reads())
-        .merge(sources::reads())
-        .merge(tawhiri::reads())
-        .merge(openapi::reads())
-        .merge(system::reads())
-        .merge(writes)
-        .fallback(error::not_found)
+    let writes = [
+        flights::writes(),
+        imports::writes(),
+        mission::writes(),
+        jobs::writes(),
+        plan::writes(),
+        replay::writes(),
+        system::writes(),
+    ]
+    .into_iter()
+    .fold(OpenApiRouter::new(), OpenApiRouter::merge)
+    .route_layer(axum::middleware::from_fn_with_state(
+        token,
+        auth::require_token,
+    ));
+    [
+        flights::reads(),
+        live::reads(),
+        exports::reads(),
+        jobs::reads(),
+        plan::reads(),
+        sources::reads(),
+        tawhiri::reads(),
+        openapi::reads(),
+        system::reads(),
+        openapi::token_required(writes),
+    ]
+    .into_iter()
+    .fold(OpenApiRouter::new(), OpenApiRouter::merge)
+    .fallback(error::not_found)
 }
 
 /// The whole app: `/api` (its OpenAPI document generated from the same routers), the

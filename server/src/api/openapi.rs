@@ -6,8 +6,8 @@
 use std::sync::Arc;
 
 use axum::extract::State;
-use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
-use utoipa::{Modify, OpenApi};
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme};
+use utoipa::{IntoResponses, Modify, OpenApi};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
@@ -46,6 +46,28 @@ impl Modify for TokenScheme {
             ),
         );
     }
+}
+
+/// Documents what the token layer does to every route of `writes`: each operation names the
+/// token as its security and may answer 401. Written here once, not on each handler.
+pub fn token_required(mut writes: OpenApiRouter<AppState>) -> OpenApiRouter<AppState> {
+    let unauthorized = <super::responses::Unauthorized as IntoResponses>::responses();
+    for item in writes.get_openapi_mut().paths.paths.values_mut() {
+        let operations = [
+            &mut item.get,
+            &mut item.put,
+            &mut item.post,
+            &mut item.delete,
+            &mut item.patch,
+        ];
+        for op in operations.into_iter().flatten() {
+            op.security
+                .get_or_insert_with(Vec::new)
+                .push(SecurityRequirement::new("token", Vec::<String>::new()));
+            op.responses.responses.extend(unauthorized.clone());
+        }
+    }
+    writes
 }
 
 /// The generated document, kept in the state once the routers are built.

@@ -15,6 +15,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::Json;
+use super::responses::{BadScenario, PlannerBusy};
 use super::state::{AppState, PlannerSlots, Wind, PLANNER_SLOTS};
 use super::ApiError;
 use crate::store::{now_ms, Store};
@@ -107,8 +108,8 @@ pub(super) async fn run_planner<T: Send + 'static>(
 /// Computes and stores nothing, so it needs no token.
 #[utoipa::path(post, path = "/predict", tag = "planning", request_body = PlanRequest,
     responses((status = 200, description = "GeoJSON FeatureCollection", content_type = "application/json", body = Object),
-              (status = 400, description = "Bad scenario (the message names the field or line)", body = homeward_wire::ApiError),
-              (status = 503, description = "Planner busy, or the computation did not finish in time", body = homeward_wire::ApiError)))]
+              BadScenario,
+              PlannerBusy))]
 async fn predict(
     State(Wind(dataset)): State<Wind>,
     State(slots): State<PlannerSlots>,
@@ -127,12 +128,11 @@ async fn predict(
 /// Plan a guided return: prediction plus regions, corridors, waypoints and guided path
 ///
 /// The plan is kept in the store, with its flight when `flight_id` is given.
-#[utoipa::path(post, path = "/plan", tag = "planning", security(("token" = [])), request_body = PlanRequest,
+#[utoipa::path(post, path = "/plan", tag = "planning", request_body = PlanRequest,
     responses((status = 200, description = "GeoJSON FeatureCollection", content_type = "application/json", body = Object),
-              (status = 400, description = "Bad scenario (the message names the field or line)", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
+              BadScenario,
               (status = 404, description = "No such flight_id", body = homeward_wire::ApiError),
-              (status = 503, description = "Planner busy, or the computation did not finish in time", body = homeward_wire::ApiError)))]
+              PlannerBusy))]
 async fn plan(
     State(store): State<Store>,
     State(Wind(dataset)): State<Wind>,

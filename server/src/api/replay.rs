@@ -8,6 +8,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path};
+use super::responses::{FlightId, NoFlight};
 use super::{ApiError, AppState};
 use crate::live::Hub;
 use crate::replay::{ReplayError, Replays};
@@ -52,12 +53,11 @@ impl TryFrom<ControlBody> for ReplayControl {
 }
 
 /// Play, pause, seek or stop the replay of a stored flight on the live stream
-#[utoipa::path(post, path = "/flights/{id}/replay", tag = "replay", security(("token" = [])), request_body = ReplayControl,
-    params(("id" = i64, Path, description = "Flight id")),
+#[utoipa::path(post, path = "/flights/{id}/replay", tag = "replay", request_body = ReplayControl,
+    params(FlightId),
     responses((status = 200, description = "The replay now", body = ReplayState),
               (status = 400, description = "Bad action, speed or position", body = homeward_wire::ApiError),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError),
+              NoFlight,
               (status = 409, description = "Nothing to replay, or no replay running", body = homeward_wire::ApiError)))]
 async fn control(
     State(store): State<Store>,
@@ -67,9 +67,7 @@ async fn control(
     Json(body): Json<ControlBody>,
 ) -> Result<Json<ReplayState>, ApiError> {
     let control = ReplayControl::try_from(body)?;
-    if !store.flight_exists(id).await? {
-        return Err(ApiError::not_found(format!("flight {id} does not exist")));
-    }
+    super::flights::require_flight(&store, id).await?;
     replays
         .control(&store, &hub, id, control)
         .await

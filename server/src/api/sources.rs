@@ -8,6 +8,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path, Query};
+use super::responses::{FlightId, NoFlight};
 use super::{ApiError, AppState};
 use crate::store::{Store, TrackQuery};
 
@@ -50,18 +51,16 @@ pub(super) async fn check_source(store: &Store, id: i64, source: &Source) -> Res
 
 /// The flight's sources (payloads, chase car), each cross-checked against the primary
 #[utoipa::path(get, path = "/flights/{id}/sources", tag = "flights",
-    params(("id" = i64, Path, description = "Flight id"), SourcesQuery),
+    params(FlightId, SourcesQuery),
     responses((status = 200, description = "The sources", body = FlightSources),
               (status = 400, description = "Primary is not a source of the flight", body = homeward_wire::ApiError),
-              (status = 404, description = "No such flight", body = homeward_wire::ApiError)))]
+              NoFlight))]
 async fn sources(
     State(store): State<Store>,
     Path(id): Path<i64>,
     Query(q): Query<SourcesQuery>,
 ) -> Result<Json<FlightSources>, ApiError> {
-    if !store.flight_exists(id).await? {
-        return Err(ApiError::not_found(format!("flight {id} does not exist")));
-    }
+    super::flights::require_flight(&store, id).await?;
     let mut tracks = Vec::new();
     for (source, _) in store.sources(id).await? {
         let query = TrackQuery {

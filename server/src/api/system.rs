@@ -40,9 +40,8 @@ struct NewToken {
 }
 
 /// Issue a new access token; the one used for this request stops working
-#[utoipa::path(post, path = "/token/rotate", tag = "system", security(("token" = [])),
-    responses((status = 200, description = "The new token", body = NewToken),
-              (status = 401, description = "Missing or wrong token", body = homeward_wire::ApiError)))]
+#[utoipa::path(post, path = "/token/rotate", tag = "system",
+    responses((status = 200, description = "The new token", body = NewToken)))]
 async fn rotate_token(State(token): State<Token>) -> Result<Json<NewToken>, ApiError> {
     Ok(Json(NewToken {
         token: token.rotate()?,

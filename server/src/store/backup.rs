@@ -3,12 +3,10 @@
 //! connection, so ingest is never blocked and the copy is compact and self-contained.
 
 use std::path::Path;
-use std::str::FromStr;
 
 use anyhow::Context;
 use serde::Serialize;
-use sqlx::sqlite::SqliteConnectOptions;
-use sqlx::{ConnectOptions, Connection};
+use sqlx::Connection;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BackupSummary {
@@ -28,11 +26,9 @@ pub async fn backup(src: &Path, dest: &Path) -> anyhow::Result<BackupSummary> {
     let dest_text = dest
         .to_str()
         .with_context(|| format!("{} is not valid UTF-8", dest.display()))?;
-    let mut conn = SqliteConnectOptions::from_str(&format!("sqlite://{}", src.display()))?
-        .read_only(true)
-        .connect()
+    let mut conn = super::connect_read_only(src)
         .await
-        .with_context(|| format!("cannot open flight store {}", src.display()))?;
+        .context("cannot open the flight store")?;
     sqlx::query("VACUUM INTO ?")
         .bind(dest_text)
         .execute(&mut conn)
@@ -40,10 +36,7 @@ pub async fn backup(src: &Path, dest: &Path) -> anyhow::Result<BackupSummary> {
         .with_context(|| format!("cannot write the backup {}", dest.display()))?;
     conn.close().await?;
 
-    let mut copy = SqliteConnectOptions::from_str(&format!("sqlite://{dest_text}"))?
-        .read_only(true)
-        .connect()
-        .await?;
+    let mut copy = super::connect_read_only(dest).await?;
     let check: String = sqlx::query_scalar("PRAGMA integrity_check")
         .fetch_one(&mut copy)
         .await?;

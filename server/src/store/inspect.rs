@@ -3,11 +3,9 @@
 
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::str::FromStr;
 
 use anyhow::Context;
-use sqlx::sqlite::SqliteConnectOptions;
-use sqlx::{ConnectOptions, Connection};
+use sqlx::Connection;
 
 use super::MIGRATOR;
 
@@ -24,11 +22,7 @@ pub struct StoreReport {
 
 /// Opens `path` read-only and reports on it.
 pub async fn inspect(path: &Path) -> anyhow::Result<StoreReport> {
-    let mut conn = SqliteConnectOptions::from_str(&format!("sqlite://{}", path.display()))?
-        .read_only(true)
-        .connect()
-        .await
-        .with_context(|| format!("cannot open {}", path.display()))?;
+    let mut conn = super::connect_read_only(path).await?;
     let check: String = sqlx::query_scalar("PRAGMA quick_check")
         .fetch_one(&mut conn)
         .await

@@ -13,12 +13,11 @@ mod sources;
 mod tiles;
 
 use std::path::Path;
-use std::str::FromStr;
 use std::time::Duration;
 
 use anyhow::Context;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use sqlx::SqlitePool;
+use sqlx::{ConnectOptions, SqliteConnection, SqlitePool};
 
 pub use backup::{backup, BackupSummary};
 pub use flights::{FlightPatch, NewFlight, TrackQuery};
@@ -48,6 +47,26 @@ pub struct Store {
     readers: SqlitePool,
 }
 
+/// Options for the SQLite file at `path`, named as a path, not a URL: a `?` or `#` in a
+/// folder name stays part of the name.
+fn file_options(path: &Path) -> SqliteConnectOptions {
+    SqliteConnectOptions::new().filename(path)
+}
+
+/// One read-only connection to an SQLite file (backup and its check, inspect, MBTiles):
+/// reading never needs the store's writer, and never creates or changes the file.
+fn read_only(path: &Path) -> SqliteConnectOptions {
+    file_options(path).read_only(true)
+}
+
+/// Opens one read-only connection to the SQLite file at `path`.
+async fn connect_read_only(path: &Path) -> anyhow::Result<SqliteConnection> {
+    read_only(path)
+        .connect()
+        .await
+        .with_context(|| format!("cannot open {}", path.display()))
+}
+
 impl Store {
     /// Opens (creating if needed) the store in `data_dir` and applies migrations.
     pub async fn open(data_dir: &Path) -> anyhow::Result<Self> {
@@ -59,7 +78,7 @@ impl Store {
     /// Opens the store file, applies migrations and checks that it can be written: a store
     /// that cannot keep what arrives is refused at start, not discovered at the first fix.
     pub async fn open_file(path: &Path) -> anyhow::Result<Self> {
-        let options = SqliteConnectOptions::from_str(&format!("sqlite://{}", path.display()))?
+        let options = file_options(path)
             .create_if_missing(true)
             .journal_mode(SqliteJournalMode::Wal)
             // NORMAL in WAL mode: a committed transaction survives a process crash (kill -9);

@@ -4,10 +4,9 @@
 //! time.
 
 use std::path::Path;
-use std::str::FromStr;
 
 use anyhow::Context;
-use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
+use sqlx::sqlite::SqlitePoolOptions;
 use sqlx::SqlitePool;
 
 #[derive(Clone)]
@@ -19,8 +18,7 @@ pub struct MbTiles {
 impl MbTiles {
     /// Opens the file read-only and reads its tile format from `metadata`.
     pub async fn open(path: &Path) -> anyhow::Result<Self> {
-        let options = SqliteConnectOptions::from_str(&format!("sqlite://{}", path.display()))?
-            .read_only(true);
+        let options = super::read_only(path);
         let pool = SqlitePoolOptions::new()
             .max_connections(2)
             .connect_with(options)
