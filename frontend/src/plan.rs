@@ -10,7 +10,7 @@ use homeward_planner::predict::{predict, Stage, StageKind, State, Trajectory};
 use homeward_planner::region::Convex;
 use homeward_planner::scenario::parse_wind_file;
 use homeward_planner::wind::WindField;
-use homeward_wire::{RegionKind, Waypoint};
+use homeward_wire::{MissionRequest, ParamSetting, RegionKind, Waypoint};
 
 use crate::plan_inputs::PlanInputs;
 
@@ -37,7 +37,10 @@ pub struct PlanView {
     pub regions: Vec<RegionRing>,
     /// Stage-boundary altitudes that have a corridor polygon, highest first.
     pub corridor_alts_m: Vec<f64>,
+    /// The mission: the route down to the final-approach aim, then the target.
     pub waypoints: Vec<Waypoint>,
+    /// Firmware parameters the plan depends on (DEPLOY_ALT_M, …), sent with the mission.
+    pub params: Vec<ParamSetting>,
     pub guided: Vec<PathPoint>,
     pub guided_miss_m: Option<f64>,
     pub unguided: Vec<PathPoint>,
@@ -197,6 +200,15 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
                     alt_m: m.alt_m,
                 })
                 .collect();
+            view.params = plan
+                .vehicle(&scenario)
+                .params
+                .into_iter()
+                .map(|(name, value)| ParamSetting {
+                    name: name.into(),
+                    value,
+                })
+                .collect();
             view.guided = all_points(&plan.guided);
             view.guided_miss_m = Some(plan.guided_miss_m);
             if let Some(l) = plan.guided.landing() {
@@ -209,6 +221,19 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
         Err(e) => view.error = Some(e.to_string()),
     }
     view
+}
+
+/// What the upload sends for the plan: the route (its last item the final-approach aim, where
+/// the firmware's final spiral starts), the target as the vehicle's home, the parameters.
+/// `None` without a mission.
+pub fn mission_request(view: &PlanView) -> Option<MissionRequest> {
+    let (target, route) = view.waypoints.split_last()?;
+    Some(MissionRequest {
+        waypoints: route.to_vec(),
+        target: Some(*target),
+        params: view.params.clone(),
+    })
+    .filter(|r| !r.waypoints.is_empty())
 }
 
 /// Applies the hand-moved waypoints to the mission and flies the guided path through them
@@ -413,6 +438,31 @@ mod tests {
         // The guided path now reaches further north.
         let north = |v: &PlanView| v.guided.iter().map(|p| p.0).fold(f64::MIN, f64::max);
         assert!(north(&moved) > north(&plain));
+    }
+
+    #[test]
+    fn the_upload_ends_the_route_at_the_aim_and_sends_the_target_and_the_plans_parameters() {
+        let v = compute(&PlanInputs::default());
+        let r = mission_request(&v).unwrap();
+        assert_eq!(r.waypoints.len() + 1, v.waypoints.len());
+        assert_eq!(r.target, v.waypoints.last().copied());
+        let param = |n: &str| r.params.iter().find(|p| p.name == n).map(|p| p.value);
+        assert_eq!(param("DEPLOY_ALT_M"), v.deploy_alt_m);
+        let i = PlanInputs::default();
+        assert_eq!(param("CAPTURE_M"), Some(i.capture_radius_m));
+        assert_eq!(param("FINAL_AGL_M"), Some(i.final_approach_agl_m));
+        // The last waypoint is the aim: at the final-approach height over the target's
+        // ground, not on the target.
+        let aim = r.waypoints.last().unwrap();
+        assert!((aim.alt_m - (i.target_alt_m + i.final_approach_agl_m)).abs() < 1e-6);
+        let t = r.target.unwrap();
+        let d = homeward_planner::geo::ground_distance_m(
+            aim.lat_deg,
+            aim.lon_deg,
+            t.lat_deg,
+            t.lon_deg,
+        );
+        assert!(d > 1.0, "aim {d:.1} m from the target");
     }
 
     #[test]

@@ -121,11 +121,13 @@ impl PlanInputs {
                     rate_mps: None,
                     burst_alt_m: None,
                     balloon: Some(b),
+                    cut_alt_m: None,
                 },
                 None => Ascent {
                     rate_mps: Some(self.ascent_rate_mps),
                     burst_alt_m: Some(self.burst_alt_m),
                     balloon: None,
+                    cut_alt_m: None,
                 },
             },
             free_fall: Some(FreeFallSpec {

@@ -1,7 +1,7 @@
 //! The console's mutating requests (replay control, mission upload, server plan check):
 //! they ask for the server token once per session and forget it when it is refused.
 
-use homeward_wire::{MissionRequest, PlanRequest, ReplayControl};
+use homeward_wire::{PlanRequest, ReplayControl};
 use yew::prelude::*;
 
 use crate::api::{self, ApiFailure};
@@ -111,11 +111,14 @@ pub fn upload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
     let Some(token) = ensure_token(ui, dispatch) else {
         return;
     };
-    let waypoints = ui.plan.waypoints.clone();
-    dispatch.dispatch(Action::UploadStarted(waypoints.clone()));
+    let Some(request) = crate::plan::mission_request(&ui.plan) else {
+        dispatch.dispatch(Action::Error("mission: the plan has no mission".into()));
+        return;
+    };
+    dispatch.dispatch(Action::UploadStarted(ui.plan.waypoints.clone()));
     let dispatch = dispatch.clone();
     wasm_bindgen_futures::spawn_local(async move {
-        let r = api::mission(id, &MissionRequest { waypoints }, &token).await;
+        let r = api::mission(id, &request, &token).await;
         let r = r.map_err(|e| failed(e, &dispatch));
         dispatch.dispatch(Action::UploadDone(r));
     });

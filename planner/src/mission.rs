@@ -68,16 +68,60 @@ impl Plan {
     }
 }
 
-/// The ascent rate and burst altitude, m/s and m: given, or from the balloon's physics.
+/// What goes to the vehicle for a plan. The hand-over: the waypoints end at the
+/// final-approach aim (at `final_approach_agl_m` above the target), which is the firmware's
+/// last waypoint — it seeks it, circles over it, and below FINAL_AGL_M spirals down, drifting
+/// onto the target as `final_approach_aim` computed; the target is the vehicle's home, from
+/// whose altitude FINAL_AGL_M counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehiclePlan {
+    pub waypoints: Vec<MissionItem>,
+    pub target: GeoPoint,
+    /// Firmware parameters by their MAVLink names (`homeward_firmware::params::DEFS`).
+    pub params: Vec<(&'static str, f64)>,
+}
+
+impl Plan {
+    /// The plan as the vehicle must hold it: route, target, and the parameters it depends on
+    /// (deployment altitude, capture radius, final-approach height, cut-down if the scenario
+    /// sets one).
+    pub fn vehicle(&self, s: &Scenario) -> VehiclePlan {
+        use homeward_firmware::params::Param;
+        let name = |p: Param| p.def().name;
+        let mut params = vec![(name(Param::DeployAltM), self.prediction.deploy_alt_m)];
+        if let Some(p) = &s.parafoil {
+            params.push((name(Param::CaptureM), p.capture_radius_m));
+            params.push((name(Param::FinalAglM), p.final_approach_agl_m));
+        }
+        if s.ascent.cut_alt_m.is_some() {
+            params.push((name(Param::CutAltM), self.prediction.burst_alt_m));
+        }
+        VehiclePlan {
+            waypoints: self.waypoints.mission(),
+            target: self.target,
+            params,
+        }
+    }
+}
+
+/// The ascent rate and release altitude, m/s and m: the burst (given, or from the balloon's
+/// physics), or the cut-down below it.
 fn ascent_rate_and_burst(s: &Scenario) -> Result<(f64, f64), ScenarioError> {
-    match (&s.ascent.balloon, s.ascent.rate_mps, s.ascent.burst_alt_m) {
+    let (rate_mps, burst_alt_m) = match (&s.ascent.balloon, s.ascent.rate_mps, s.ascent.burst_alt_m)
+    {
         (Some(b), _, _) => {
             let e = b.estimate().map_err(InvalidScenario::from)?;
-            Ok((e.ascent_rate_mps, s.launch.alt_m + e.burst_alt_m))
+            (e.ascent_rate_mps, s.launch.alt_m + e.burst_alt_m)
         }
-        (None, Some(rate_mps), Some(burst_alt_m)) => Ok((rate_mps, burst_alt_m)),
-        _ => Err(InvalidScenario::AscentForm.into()),
-    }
+        (None, Some(rate_mps), Some(burst_alt_m)) => (rate_mps, burst_alt_m),
+        _ => return Err(InvalidScenario::AscentForm.into()),
+    };
+    Ok((
+        rate_mps,
+        s.ascent
+            .cut_alt_m
+            .map_or(burst_alt_m, |c| c.min(burst_alt_m)),
+    ))
 }
 
 /// Height step of the final-approach drift integration, m.

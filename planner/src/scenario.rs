@@ -41,6 +41,10 @@ pub struct Ascent {
     pub rate_mps: Option<f64>,
     pub burst_alt_m: Option<f64>,
     pub balloon: Option<BalloonSpec>,
+    /// Cut down here (m MSL) if the balloon has not burst by then: the release is the lower
+    /// of the two, and the vehicle's CUT_ALT_M is set to it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cut_alt_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
@@ -306,6 +310,9 @@ impl Scenario {
                 b.estimate()?;
             }
             _ => return Err(InvalidScenario::AscentForm),
+        }
+        if let Some(c) = a.cut_alt_m {
+            altitude("[ascent] cut_alt_m", c)?;
         }
         if let Some(f) = &self.free_fall {
             positive("[free_fall] mass_kg", f.mass_kg)?;

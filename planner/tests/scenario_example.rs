@@ -160,3 +160,42 @@ fn out_of_range_and_non_finite_inputs_are_rejected_naming_the_field() {
         }
     }
 }
+
+#[test]
+fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans_parameters() {
+    use homeward_planner::mission::final_approach_aim;
+    let mut s = example();
+    s.ascent.cut_alt_m = Some(20_000.0);
+    let wind = s.wind_field(None).unwrap();
+    let plan = plan_scenario(&s, wind.as_ref()).unwrap();
+    // A cut-down below the burst is the release.
+    assert!((plan.prediction.burst.alt_m - 20_000.0).abs() < 1e-3);
+    let v = plan.vehicle(&s);
+    let deploy = plan.prediction.deployment.unwrap();
+    let aim = final_approach_aim(&s, wind.as_ref(), deploy.t_s).unwrap();
+    let last = v.waypoints.last().unwrap();
+    // The hand-over: the firmware's last waypoint is where the planner starts the final
+    // spiral (upwind of the target, at the final-approach height), the target is its home.
+    assert!((last.lat_deg - aim.lat_deg).abs() < 1e-9 && (last.lon_deg - aim.lon_deg).abs() < 1e-9);
+    assert_eq!(last.alt_m, aim.alt_m);
+    assert_eq!(v.target, s.target.unwrap());
+    assert_eq!(v.waypoints.len() + 1, plan.mission().len());
+    let p = s.parafoil.as_ref().unwrap();
+    assert_eq!(
+        v.params,
+        [
+            ("DEPLOY_ALT_M", plan.prediction.deploy_alt_m),
+            ("CAPTURE_M", p.capture_radius_m),
+            ("FINAL_AGL_M", p.final_approach_agl_m),
+            ("CUT_ALT_M", 20_000.0),
+        ]
+    );
+    // Without a cut-down the vehicle keeps its own CUT_ALT_M.
+    s.ascent.cut_alt_m = None;
+    let plan = plan_scenario(&s, wind.as_ref()).unwrap();
+    assert!(plan
+        .vehicle(&s)
+        .params
+        .iter()
+        .all(|(n, _)| *n != "CUT_ALT_M"));
+}

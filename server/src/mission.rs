@@ -1,4 +1,5 @@
-//! Ground side of the MAVLink mission protocol: upload a mission, read it back, compare.
+//! Ground side of the MAVLink mission and parameter protocols: send a plan whole (its
+//! parameters with PARAM_SET, its target as the home, its waypoints), read each back, compare.
 //!
 //! Timeouts adapt to the link: the round-trip time of every answered request feeds a
 //! smoothed estimate (as TCP does), the timeout is `srtt + 4·rttvar`, and the retry budget
@@ -9,8 +10,10 @@ use std::time::{Duration, Instant};
 
 use homeward_firmware::mavlink::msg::*;
 use homeward_firmware::mavlink::{FrameWriter, Message, RxFrame, SYSTEM_ID};
+use homeward_firmware::params::Param;
 use homeward_firmware::storage::MAX_WAYPOINTS;
-use homeward_wire::Waypoint;
+use homeward_wire::MissionRequest as UploadRequest;
+use homeward_wire::{ParamReadBack, ParamSetting, Waypoint};
 use thiserror::Error;
 use tokio::sync::broadcast;
 
@@ -44,6 +47,119 @@ pub enum MissionError {
     Mismatch(String),
     #[error("the autopilot link is gone")]
     LinkGone,
+    #[error("parameter {name}: {reason}")]
+    InvalidParam { name: String, reason: String },
+    #[error("target: {0}")]
+    InvalidTarget(String),
+    #[error("the autopilot refused the target as its home (MAV_RESULT {0})")]
+    HomeRefused(u8),
+}
+
+/// Checks a position as MAVLink can carry it.
+fn check_point(w: &Waypoint) -> Result<(), String> {
+    if !w.lat_deg.is_finite() || !(-90.0..=90.0).contains(&w.lat_deg) {
+        return Err(format!("lat_deg {} is outside -90..90", w.lat_deg));
+    }
+    if !w.lon_deg.is_finite() || !(-180.0..=180.0).contains(&w.lon_deg) {
+        return Err(format!("lon_deg {} is outside -180..180", w.lon_deg));
+    }
+    if !w.alt_m.is_finite() || !(-500.0..=50_000.0).contains(&w.alt_m) {
+        return Err(format!("alt_m {} is outside -500..50000", w.alt_m));
+    }
+    Ok(())
+}
+
+/// Checks a whole request (waypoints, target, parameters) before anything is sent.
+/// Parameters are looked up by name in the firmware's table (`params::DEFS`), so one added
+/// there later is accepted as soon as the firmware has it, and checked against its limits.
+pub fn validate_request(req: &UploadRequest) -> Result<(), MissionError> {
+    validate(&req.waypoints)?;
+    if let Some(t) = &req.target {
+        check_point(t).map_err(MissionError::InvalidTarget)?;
+    }
+    for (i, p) in req.params.iter().enumerate() {
+        let bad = |reason: String| {
+            Err(MissionError::InvalidParam {
+                name: p.name.clone(),
+                reason,
+            })
+        };
+        let Some(id) = Param::from_name(p.name.as_bytes()).filter(|_| p.name.len() <= 16) else {
+            return bad("the firmware has no parameter of that name".into());
+        };
+        let d = id.def();
+        let v = p.value as f32;
+        if !(v >= d.min && v <= d.max) {
+            return bad(format!(
+                "{} is outside {}..{} {}",
+                p.value, d.min, d.max, d.unit
+            ));
+        }
+        if req.params[..i].iter().any(|q| q.name == p.name) {
+            return bad("given twice".into());
+        }
+    }
+    Ok(())
+}
+
+/// The upload of a planner's plan: route, target and parameters as the API carries them.
+pub fn request_for(plan: &homeward_planner::mission::VehiclePlan) -> UploadRequest {
+    let wp = |lat_deg, lon_deg, alt_m| Waypoint {
+        lat_deg,
+        lon_deg,
+        alt_m,
+    };
+    UploadRequest {
+        waypoints: plan
+            .waypoints
+            .iter()
+            .map(|m| wp(m.lat_deg, m.lon_deg, m.alt_m))
+            .collect(),
+        target: Some(wp(
+            plan.target.lat_deg,
+            plan.target.lon_deg,
+            plan.target.alt_m,
+        )),
+        params: plan
+            .params
+            .iter()
+            .map(|&(name, value)| ParamSetting {
+                name: name.into(),
+                value,
+            })
+            .collect(),
+    }
+}
+
+/// What the vehicle holds after a plan was sent: each parameter's read-back, the target it
+/// acknowledged as its home, and its mission as read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanReadBack {
+    pub params: Vec<ParamReadBack>,
+    pub target: Option<Waypoint>,
+    pub mission: Vec<Waypoint>,
+}
+
+impl PlanReadBack {
+    /// The parameters whose read-back differs from what was sent, one phrase each.
+    pub fn differences(&self) -> Vec<String> {
+        self.params
+            .iter()
+            .filter(|p| !p.matches)
+            .map(|p| match p.read_back {
+                Some(v) => format!("{} sent {}, read back {v}", p.name, p.sent),
+                None => format!("{} sent {}, not read back", p.name, p.sent),
+            })
+            .collect()
+    }
+}
+
+/// A MAVLink param_id: the name NUL-padded to 16 bytes (names are checked to fit).
+fn param_id(name: &str) -> [u8; 16] {
+    let mut id = [0u8; 16];
+    let n = name.len().min(16);
+    id[..n].copy_from_slice(&name.as_bytes()[..n]);
+    id
 }
 
 /// Checks a mission before anything is sent.
@@ -52,16 +168,7 @@ pub fn validate(waypoints: &[Waypoint]) -> Result<(), MissionError> {
         return Err(MissionError::BadCount(waypoints.len()));
     }
     for (index, w) in waypoints.iter().enumerate() {
-        let bad = |reason: String| Err(MissionError::InvalidWaypoint { index, reason });
-        if !w.lat_deg.is_finite() || !(-90.0..=90.0).contains(&w.lat_deg) {
-            return bad(format!("lat_deg {} is outside -90..90", w.lat_deg));
-        }
-        if !w.lon_deg.is_finite() || !(-180.0..=180.0).contains(&w.lon_deg) {
-            return bad(format!("lon_deg {} is outside -180..180", w.lon_deg));
-        }
-        if !w.alt_m.is_finite() || !(-500.0..=50_000.0).contains(&w.alt_m) {
-            return bad(format!("alt_m {} is outside -500..50000", w.alt_m));
-        }
+        check_point(w).map_err(|reason| MissionError::InvalidWaypoint { index, reason })?;
     }
     Ok(())
 }
@@ -255,6 +362,100 @@ impl<'a> MissionClient<'a> {
         }
     }
 
+    /// Sends a plan whole: each parameter (set, then read back on its own), the target as the
+    /// home, then the waypoints (uploaded, read back, compared). Parameters go first so the
+    /// mission never becomes active under the old deployment altitude. A parameter the vehicle
+    /// refused is not an error here: its read-back says so (`PlanReadBack::differences`).
+    pub async fn send_plan(
+        &mut self,
+        req: &UploadRequest,
+        progress: &impl Fn(usize, usize),
+    ) -> Result<PlanReadBack, MissionError> {
+        let mut params = Vec::with_capacity(req.params.len());
+        for p in &req.params {
+            params.push(self.set_param(p).await?);
+        }
+        if let Some(t) = &req.target {
+            self.set_home(t).await?;
+        }
+        self.upload(&req.waypoints, progress).await?;
+        let mission = self.download().await?;
+        compare(&req.waypoints, &mission)?;
+        Ok(PlanReadBack {
+            params,
+            target: req.target,
+            mission,
+        })
+    }
+
+    /// PARAM_SET (answered by the vehicle's PARAM_VALUE echo, resent until it comes), then
+    /// PARAM_REQUEST_READ: the value read back is what the vehicle holds, whether it took the
+    /// write or kept its old value.
+    pub async fn set_param(&mut self, s: &ParamSetting) -> Result<ParamReadBack, MissionError> {
+        let id = param_id(&s.name);
+        let value_of = move |f: &RxFrame| {
+            f.decode::<ParamValue>()
+                .filter(|v| v.param_id == id)
+                .map(|v| v.param_value)
+        };
+        let set = ParamSet {
+            param_value: s.value as f32,
+            target_system: SYSTEM_ID,
+            target_component: VEHICLE_COMPONENT_ID,
+            param_id: id,
+            param_type: MAV_PARAM_TYPE_REAL32,
+        };
+        self.exchange(&set, &format!("PARAM_SET {}", s.name), value_of)
+            .await?;
+        let read = ParamRequestRead {
+            param_index: -1,
+            target_system: SYSTEM_ID,
+            target_component: VEHICLE_COMPONENT_ID,
+            param_id: id,
+        };
+        let back = self
+            .exchange(&read, &format!("PARAM_REQUEST_READ {}", s.name), value_of)
+            .await?;
+        Ok(ParamReadBack {
+            name: s.name.clone(),
+            sent: s.value,
+            read_back: Some(f64::from(back)),
+            matches: back == s.value as f32,
+        })
+    }
+
+    /// MAV_CMD_DO_SET_HOME with the target's coordinates (COMMAND_LONG carries them as f32:
+    /// about 0.4 m at mid latitudes), resent until acknowledged.
+    pub async fn set_home(&mut self, t: &Waypoint) -> Result<(), MissionError> {
+        let cmd = CommandLong {
+            param: [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t.lat_deg as f32,
+                t.lon_deg as f32,
+                t.alt_m as f32,
+            ],
+            command: MAV_CMD_DO_SET_HOME,
+            target_system: SYSTEM_ID,
+            target_component: VEHICLE_COMPONENT_ID,
+            confirmation: 0,
+        };
+        let result = self
+            .exchange(&cmd, "MAV_CMD_DO_SET_HOME", |f| {
+                f.decode::<CommandAck>()
+                    .filter(|a| a.command == MAV_CMD_DO_SET_HOME)
+                    .map(|a| a.result)
+            })
+            .await?;
+        if result == MAV_RESULT_ACCEPTED {
+            Ok(())
+        } else {
+            Err(MissionError::HomeRefused(result))
+        }
+    }
+
     /// Downloads the vehicle's active mission.
     pub async fn download(&mut self) -> Result<Vec<Waypoint>, MissionError> {
         let list = MissionRequestList {
@@ -421,5 +622,72 @@ mod tests {
             alt_m: 1234.5,
         }];
         assert!(compare(&a, &c).is_err());
+    }
+
+    #[test]
+    fn parameters_are_checked_by_name_and_limits_before_anything_is_sent() {
+        let req = |name: &str, value: f64| UploadRequest {
+            waypoints: vec![Waypoint {
+                lat_deg: 39.6,
+                lon_deg: -104.0,
+                alt_m: 1800.0,
+            }],
+            target: None,
+            params: vec![ParamSetting {
+                name: name.into(),
+                value,
+            }],
+        };
+        assert_eq!(validate_request(&req("DEPLOY_ALT_M", 4000.0)), Ok(()));
+        assert_eq!(
+            validate_request(&req("DEPLOY_ALT", 4000.0))
+                .unwrap_err()
+                .to_string(),
+            "parameter DEPLOY_ALT: the firmware has no parameter of that name"
+        );
+        assert_eq!(
+            validate_request(&req("CAPTURE_M", 0.5))
+                .unwrap_err()
+                .to_string(),
+            "parameter CAPTURE_M: 0.5 is outside 1..1000 m"
+        );
+        let mut twice = req("CAPTURE_M", 20.0);
+        twice.params.push(twice.params[0].clone());
+        assert!(validate_request(&twice).is_err());
+        let mut far = req("CAPTURE_M", 20.0);
+        far.target = Some(Waypoint {
+            lat_deg: 95.0,
+            ..far.waypoints[0]
+        });
+        assert_eq!(
+            validate_request(&far).unwrap_err().to_string(),
+            "target: lat_deg 95 is outside -90..90"
+        );
+    }
+
+    #[test]
+    fn a_parameter_read_back_different_is_named_with_both_values() {
+        let back = PlanReadBack {
+            params: vec![
+                ParamReadBack {
+                    name: "CAPTURE_M".into(),
+                    sent: 20.0,
+                    read_back: Some(20.0),
+                    matches: true,
+                },
+                ParamReadBack {
+                    name: "DEPLOY_ALT_M".into(),
+                    sent: 4000.0,
+                    read_back: Some(15240.0),
+                    matches: false,
+                },
+            ],
+            target: None,
+            mission: Vec::new(),
+        };
+        assert_eq!(
+            back.differences(),
+            ["DEPLOY_ALT_M sent 4000, read back 15240"]
+        );
     }
 }

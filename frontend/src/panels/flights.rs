@@ -142,6 +142,9 @@ pub fn view(
                         <li class={classes!("flight", current.then_some("current"))} data-flight={f.id.to_string()}
                             onclick={move |_| s.emit(Some(id))}>
                             { format!("#{} {} ({} fixes)", f.id, f.name, f.fix_count) }
+                            if let Some(m) = f.miss_m {
+                                <span class="miss" data-miss-m={format!("{m:.1}")}>{ format!(" landed {} from the target", crate::units::distance(m, ui.units)) }</span>
+                            }
                             if !ui.flight_activity(f.id).is_empty() {
                                 <span class={classes!("activity", ui.flight_activity(f.id))}>{ ui.flight_activity(f.id) }</span>
                             }

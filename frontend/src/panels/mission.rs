@@ -1,5 +1,6 @@
-//! Mission upload: the planned waypoints for review, the upload with progress per item,
-//! and the mission the autopilot read back.
+//! Mission upload: the planned waypoints and parameters for review, the upload with progress
+//! per item, and what the autopilot read back (the mission, its home = the target, each
+//! parameter) beside what the plan holds.
 
 use yew::prelude::*;
 
@@ -52,10 +53,12 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                 <tr><th>{"#"}</th><th>{"lat"}</th><th>{"lon"}</th><th>{"alt"}</th><th>{"upload"}</th><th>{"read back"}</th></tr>
                 { for list.iter().enumerate().map(|(i, w)| {
                     let state = if up.running || up.result.is_some() { item_state(i, n, up.progress, done) } else { "" };
-                    let back = up.result.as_ref().map(|r| match r.read_back.get(i) {
-                        Some(b) if same(w, b) => "✓ match",
-                        Some(_) => "✗ differs",
-                        None => "✗ missing",
+                    // The last item is the target: it goes as the vehicle's home, not as a waypoint.
+                    let back = up.result.as_ref().map(|r| match (r.read_back.get(i), &r.target) {
+                        (Some(b), _) if same(w, b) => "✓ match",
+                        (Some(_), _) => "✗ differs",
+                        (None, Some(t)) if i + 1 == n && same(w, t) => "✓ match (home)",
+                        (None, _) => "✗ missing",
                     });
                     html! {
                         <tr class="waypoint" data-state={state}>
@@ -65,6 +68,19 @@ pub fn view(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                             <td>{ units::altitude(w.alt_m, u) }</td>
                             <td>{ state }</td>
                             <td class="read-back">{ back.unwrap_or("") }</td>
+                        </tr>
+                    }
+                }) }
+            </table>
+            <table class="params" id="mission-params">
+                <tr><th>{"parameter"}</th><th>{"plan"}</th><th>{"vehicle"}</th></tr>
+                { for ui.plan.params.iter().map(|p| {
+                    let back = up.result.as_ref().and_then(|r| r.params.iter().find(|b| b.name == p.name));
+                    html! {
+                        <tr class="param" data-name={p.name.clone()} data-matches={back.map(|b| b.matches.to_string()).unwrap_or_default()}>
+                            <td>{ &p.name }</td>
+                            <td>{ format!("{}", p.value as f32) }</td>
+                            <td>{ back.and_then(|b| b.read_back).map(|v| format!("{}{}", v as f32, if back.is_some_and(|b| b.matches) { " ✓" } else { " ✗" })).unwrap_or_default() }</td>
                         </tr>
                     }
                 }) }

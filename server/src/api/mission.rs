@@ -1,5 +1,6 @@
-//! `POST /api/flights/{id}/mission`: upload waypoints to the autopilot, read them back,
-//! compare; refused unless the autopilot is connected and in PRELAUNCH.
+//! `POST /api/flights/{id}/mission`: send a plan to the autopilot (parameters, target as
+//! home, waypoints), read each back, compare; refused unless the autopilot is connected and
+//! in PRELAUNCH.
 
 use axum::extract::State;
 use axum::http::StatusCode;
@@ -26,14 +27,14 @@ pub fn writes() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(upload))
 }
 
-/// Upload waypoints to the autopilot over the MAVLink mission protocol, read them back and compare
+/// Send a plan to the autopilot: parameters (PARAM_SET), target (as home), waypoints (mission protocol), each read back and compared
 #[utoipa::path(post, path = "/flights/{id}/mission", tag = "mission", request_body = MissionRequest,
     params(FlightId),
-    responses((status = 200, description = "Uploaded and read back identical", body = MissionResult),
-              (status = 400, description = "Bad waypoints", body = homeward_wire::ApiError),
+    responses((status = 200, description = "Sent and read back identical", body = MissionResult),
+              (status = 400, description = "Bad waypoints, target or parameter", body = homeward_wire::ApiError),
               NoFlight,
               (status = 409, description = "No autopilot link, link down, not in PRELAUNCH, or another upload running", body = homeward_wire::ApiError),
-              (status = 502, description = "The autopilot did not take the mission", body = homeward_wire::ApiError)))]
+              (status = 502, description = "The autopilot did not take the plan, or read it back different", body = homeward_wire::ApiError)))]
 async fn upload(
     State(store): State<Store>,
     State(hub): State<Hub>,
@@ -43,7 +44,7 @@ async fn upload(
     Path(id): Path<i64>,
     Json(req): Json<MissionRequest>,
 ) -> Result<Json<MissionResult>, ApiError> {
-    mission::validate(&req.waypoints).map_err(|e| ApiError::bad_request(e.to_string()))?;
+    mission::validate_request(&req).map_err(|e| ApiError::bad_request(e.to_string()))?;
     super::flights::require_flight(&store, id).await?;
     let Some(uplink) = autopilot.uplink.clone() else {
         return Err(ApiError::conflict(
@@ -90,7 +91,24 @@ async fn upload(
             }
         }
     };
-    event("mission_attempt", format!("uploading {n} waypoints")).await;
+    let names: Vec<&str> = req.params.iter().map(|p| p.name.as_str()).collect();
+    event(
+        "mission_attempt",
+        format!(
+            "uploading {n} waypoints{}{}",
+            if req.target.is_some() {
+                ", the target"
+            } else {
+                ""
+            },
+            if names.is_empty() {
+                String::new()
+            } else {
+                format!(", parameters {}", names.join(" "))
+            }
+        ),
+    )
+    .await;
     let progress = |done: usize, of: usize| {
         job.report(
             JobState::Running,
@@ -105,15 +123,8 @@ async fn upload(
     // whole protocol starts again from MISSION_COUNT (a new attempt, recorded as an event),
     // keeping what was learnt about the link.
     let mut attempt = 1;
-    let outcome: Result<Vec<_>, MissionError> = loop {
-        let r = async {
-            client.upload(&req.waypoints, &progress).await?;
-            let back = client.download().await?;
-            mission::compare(&req.waypoints, &back)?;
-            Ok(back)
-        }
-        .await;
-        match r {
+    let outcome = loop {
+        match client.send_plan(&req, &progress).await {
             Err(e @ MissionError::Timeout { .. }) if attempt < MAX_ATTEMPTS => {
                 attempt += 1;
                 event(
@@ -127,22 +138,36 @@ async fn upload(
     };
     let q = &client.quality;
     let result = match outcome {
-        Ok(read_back) => MissionResult {
-            ok: true,
-            frames_sent: q.sent,
-            retries: q.retries,
-            read_back,
-            message: format!(
-                "{n} waypoints uploaded and read back identical ({} retries, timeout {} ms)",
-                q.retries,
-                q.timeout().as_millis()
-            ),
-        },
+        Ok(back) => {
+            let differ = back.differences();
+            let message = if differ.is_empty() {
+                format!(
+                    "{n} waypoints{} and {} parameters sent and read back identical ({} retries, timeout {} ms)",
+                    if back.target.is_some() { ", the target" } else { "" },
+                    back.params.len(),
+                    q.retries,
+                    q.timeout().as_millis()
+                )
+            } else {
+                format!("parameters differ on read-back: {}", differ.join("; "))
+            };
+            MissionResult {
+                ok: differ.is_empty(),
+                frames_sent: q.sent,
+                retries: q.retries,
+                read_back: back.mission,
+                params: back.params,
+                target: back.target,
+                message,
+            }
+        }
         Err(e) => MissionResult {
             ok: false,
             frames_sent: q.sent,
             retries: q.retries,
             read_back: Vec::new(),
+            params: Vec::new(),
+            target: None,
             message: e.to_string(),
         },
     };

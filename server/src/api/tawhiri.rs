@@ -180,6 +180,7 @@ async fn predict(
             rate_mps: Some(r.ascent_rate),
             burst_alt_m: Some(r.burst_altitude),
             balloon: None,
+            cut_alt_m: None,
         },
         free_fall: None,
         parafoil: None,

@@ -1,7 +1,9 @@
 //! Flights and their tracks.
 
+use std::collections::HashMap;
+
 use futures_util::StreamExt;
-use homeward_wire::{Fix, Flight, Source};
+use homeward_wire::{Fix, Flight, GeoPoint, Source, Waypoint};
 use serde::Deserialize;
 
 use super::{Store, RESUME_WINDOW_MS};
@@ -121,14 +123,82 @@ impl Store {
         )
         .fetch_all(&self.readers)
         .await?;
+        let mut targets = self.flight_targets().await?;
+        let mut landings = self.flight_landings().await?;
         Ok(rows
             .into_iter()
-            .map(|r| Flight {
-                id: r.id,
-                name: r.name,
-                created_at_ms: r.created_at_ms,
-                fix_count: r.fix_count,
-                last_record_ms: r.last_record_ms,
+            .map(|r| {
+                let target = targets.remove(&r.id);
+                let landing = landings.remove(&r.id);
+                let miss_m = target.zip(landing).map(|(t, l)| {
+                    homeward_planner::geo::ground_distance_m(
+                        l.lat_deg, l.lon_deg, t.lat_deg, t.lon_deg,
+                    )
+                });
+                Flight {
+                    id: r.id,
+                    name: r.name,
+                    created_at_ms: r.created_at_ms,
+                    fix_count: r.fix_count,
+                    last_record_ms: r.last_record_ms,
+                    target,
+                    landing,
+                    miss_m,
+                }
+            })
+            .collect())
+    }
+
+    /// Each flight's target: that of its last accepted upload that carried one.
+    pub async fn flight_targets(&self) -> anyhow::Result<HashMap<i64, Waypoint>> {
+        let rows = sqlx::query!(
+            r#"SELECT m.flight_id AS "flight_id!", m.target_lat_deg AS "lat_deg!: f64",
+                      m.target_lon_deg AS "lon_deg!: f64", m.target_alt_m AS "alt_m!: f64"
+               FROM mission_uploads m
+               WHERE m.id = (SELECT MAX(u.id) FROM mission_uploads u
+                             WHERE u.flight_id = m.flight_id AND u.ok = 1 AND u.target_lat_deg IS NOT NULL)"#
+        )
+        .fetch_all(&self.readers)
+        .await?;
+        Ok(rows
+            .into_iter()
+            .map(|r| {
+                let w = Waypoint {
+                    lat_deg: r.lat_deg,
+                    lon_deg: r.lon_deg,
+                    alt_m: r.alt_m,
+                };
+                (r.flight_id, w)
+            })
+            .collect())
+    }
+
+    /// Each landed flight's landing: the first LANDED status of its autopilot, at the
+    /// autopilot's fix nearest to it in time (both stamped on arrival, so they share one
+    /// clock; the firmware declares LANDED only after LAND_S without moving, so the fixes on
+    /// either side are the landing spot).
+    async fn flight_landings(&self) -> anyhow::Result<HashMap<i64, GeoPoint>> {
+        let rows = sqlx::query!(
+            r#"SELECT l.flight_id AS "flight_id!", l.landed_ms AS "landed_ms!: i64",
+                      x.lat_deg AS "lat_deg!: f64", x.lon_deg AS "lon_deg!: f64", x.alt_m AS "alt_m?: f64"
+               FROM (SELECT flight_id, MIN(time_ms) AS landed_ms FROM autopilot_status
+                     WHERE phase = 'LANDED' GROUP BY flight_id) l
+               JOIN fixes x ON x.id = (SELECT y.id FROM fixes y
+                                       WHERE y.flight_id = l.flight_id AND y.source = 'autopilot'
+                                       ORDER BY ABS(y.time_ms - l.landed_ms), y.id LIMIT 1)"#
+        )
+        .fetch_all(&self.readers)
+        .await?;
+        Ok(rows
+            .into_iter()
+            .map(|r| {
+                let p = GeoPoint {
+                    lat_deg: r.lat_deg,
+                    lon_deg: r.lon_deg,
+                    alt_m: r.alt_m,
+                    time_ms: Some(r.landed_ms),
+                };
+                (r.flight_id, p)
             })
             .collect())
     }

@@ -30,6 +30,16 @@ pub struct Flight {
     /// Arrival time of the flight's newest raw record, Unix ms: recent means live.
     #[serde(default)]
     pub last_record_ms: Option<i64>,
+    /// The target of the flight's last accepted mission upload (`alt_m` its ground).
+    #[serde(default)]
+    pub target: Option<crate::Waypoint>,
+    /// Where and when it landed: the autopilot's last fix when it declared LANDED, at the time
+    /// it did.
+    #[serde(default)]
+    pub landing: Option<crate::GeoPoint>,
+    /// Landing to target over the ground, m, once both are known.
+    #[serde(default)]
+    pub miss_m: Option<f64>,
 }
 
 /// Body of `GET /api/flights/{id}/track`.
