@@ -458,12 +458,19 @@ impl Reducible for Ui {
                     .as_ref()
                     .map(crate::geojson::polygon_rings)
                     .unwrap_or_default();
-                if !rings.is_empty() {
-                    let reachable = rings.iter().any(|r| alerts::ring_contains(r, lat, lon));
+                // The server's verdict on the uploaded target, else the panel's target.
+                let reachable = p.target_reachable.or_else(|| {
+                    (!rings.is_empty())
+                        .then(|| rings.iter().any(|r| alerts::ring_contains(r, lat, lon)))
+                });
+                if let Some(reachable) = reachable {
                     if !reachable && !s.unreachable {
+                        let best = p.best_landing.map_or(String::new(), |b| {
+                            format!(": best landing left {:.5}, {:.5}", b.lat_deg, b.lon_deg)
+                        });
                         s.alert(
                             AlertKind::Unreachable,
-                            "The target is outside the region the payload can still reach".into(),
+                            format!("The target is outside the region the payload can still reach{best}"),
                         );
                     }
                     s.unreachable = !reachable;
@@ -791,6 +798,8 @@ mod tests {
                     { "type": "Feature", "properties": {}, "geometry": { "type": "Polygon", "coordinates": [ring] } }
                 ] }),
                 ),
+                target_reachable: None,
+                best_landing: None,
             }
         };
         // The default target is 39.545 N, 103.163 W.
@@ -800,5 +809,37 @@ mod tests {
         let ui = act(ui, Action::Prediction(region(39.61)));
         assert_eq!(ui.alerts.len(), 1);
         assert_eq!(ui.alerts[0].kind, AlertKind::Unreachable);
+    }
+
+    #[test]
+    fn the_servers_verdict_on_the_uploaded_target_warns_with_the_best_landing_left() {
+        let p = |reachable: bool| LivePrediction {
+            computed_at_ms: 0,
+            burst: None,
+            landing: None,
+            landing_if_released_now: None,
+            sea_level_descent_rate_mps: None,
+            measured_winds: Vec::new(),
+            reachable_region: None,
+            target_reachable: Some(reachable),
+            best_landing: (!reachable).then_some(homeward_wire::GeoPoint {
+                lat_deg: 39.5,
+                lon_deg: -103.25,
+                alt_m: None,
+                time_ms: None,
+            }),
+        };
+        let ui = act(Ui::default(), Action::Prediction(p(true)));
+        assert!(ui.alerts.is_empty());
+        let ui = act(ui, Action::Prediction(p(false)));
+        let ui = act(ui, Action::Prediction(p(false)));
+        assert_eq!(ui.alerts.len(), 1, "once while it stays out of reach");
+        assert!(
+            ui.alerts[0]
+                .message
+                .contains("best landing left 39.50000, -103.25000"),
+            "{}",
+            ui.alerts[0].message
+        );
     }
 }

@@ -2,8 +2,10 @@
 //! asks while the payload flies — the burst and landing during ascent (winds measured on
 //! this ascent, over the forecast above them), the landing if released now, the
 //! sea-level-normalised descent rate (a fouled canopy shows as the wrong rate), and the
-//! region the parafoil can still reach. Runs beside ingest, never in its way: the work is
-//! on a blocking thread and a new computation starts only when the last one is done.
+//! region the parafoil can still reach — with the flight's uploaded target watched: leaving
+//! the region is a `target_unreachable` event naming the best landing left. Runs beside
+//! ingest, never in its way: the work is on a blocking thread and a new computation starts
+//! only when the last one is done.
 
 use std::collections::HashMap;
 use std::time::Duration;
@@ -14,7 +16,7 @@ use homeward_planner::predict::descent::Drag;
 use homeward_planner::predict::descent_fit::DescentPrior;
 use homeward_planner::predict::State;
 use homeward_planner::region::geojson::polygon_feature;
-use homeward_planner::region::{descent_stages, regions, Uncertainty};
+use homeward_planner::region::{descent_stages, regions, Convex, Uncertainty};
 use homeward_planner::replay::{
     known_winds, predict_ascending, predict_descent, vertical_speed_mps, Assumptions, Ground,
     GroundSource,
@@ -23,11 +25,12 @@ use homeward_planner::scenario::FreeFallSpec;
 use homeward_planner::track::Fix as TrackFix;
 use homeward_planner::units::{MPS_PER_MPH, M_PER_FT};
 use homeward_planner::wind::WindField;
-use homeward_wire::{Fix, GeoPoint, LiveMessage, LivePrediction};
+use homeward_wire::{Fix, GeoPoint, LiveMessage, LivePrediction, Waypoint};
 use serde::Deserialize;
 use tokio::sync::broadcast::error::RecvError;
 
 use crate::live::Hub;
+use crate::store::Store;
 use crate::wind::Dataset;
 
 /// What live planning assumes about the flight where it cannot measure it: the server's
@@ -160,11 +163,13 @@ fn geo(s: &State, t0_ms: i64) -> GeoPoint {
 }
 
 /// One live prediction from the fixes of a flight (time order), by the planner's replay
-/// functions, the same that `homeward predict --log` measures on recorded flights.
+/// functions, the same that `homeward predict --log` measures on recorded flights; with the
+/// flight's `target`, whether it is still reachable.
 pub fn compute(
     fixes: &[Fix],
     dataset: Option<&Dataset>,
     cfg: &LivePlanConfig,
+    target: Option<&Waypoint>,
     now_ms: i64,
 ) -> Option<LivePrediction> {
     let with_alt: Vec<&Fix> = fixes.iter().filter(|f| f.alt_m.is_some()).collect();
@@ -203,6 +208,8 @@ pub fn compute(
         sea_level_descent_rate_mps: None,
         measured_winds,
         reachable_region: None,
+        target_reachable: None,
+        best_landing: None,
     };
     if !descending {
         // Still going up: burst at the configured altitude at the measured climb.
@@ -220,19 +227,75 @@ pub fn compute(
     } else if let Ok(d) = predict_descent(&track, &assume, forecast) {
         p.sea_level_descent_rate_mps = (d.fit.samples > 0).then_some(d.fit.law.sea_level_rate_mps);
         p.landing = d.trajectory.landing().map(|s| geo(&s, t0_ms));
-        p.reachable_region = reachable(&d.from, ground.alt_m, &winds, cfg);
+        if let Some(region) = reachable(&d.from, ground.alt_m, &winds, cfg) {
+            let frame = LocalFrame::new(d.from.lat_deg, d.from.lon_deg);
+            let props = serde_json::json!({ "kind": "reachable", "alt_m": ground.alt_m, "scenario_count": 1 });
+            p.reachable_region = polygon_feature(&region, &frame, props)
+                .map(|f| serde_json::json!({ "type": "FeatureCollection", "features": [f] }));
+            if let Some(t) = target {
+                let (inside, best) = watch_target(&region, &frame, t);
+                p.target_reachable = Some(inside);
+                p.best_landing = best.map(|(lat_deg, lon_deg)| GeoPoint {
+                    lat_deg,
+                    lon_deg,
+                    alt_m: Some(t.alt_m),
+                    time_ms: None,
+                });
+            }
+        }
     }
     Some(p)
 }
 
+/// Slack of the inside test, m: a target on the region's edge counts as reachable.
+const REACH_TOLERANCE_M: f64 = 1.0;
+
+/// Whether `target` lies in `region` (local to `frame`), and if not the region's point
+/// nearest to it (lat, lon): the best landing left.
+fn watch_target(
+    region: &Convex,
+    frame: &LocalFrame,
+    target: &Waypoint,
+) -> (bool, Option<(f64, f64)>) {
+    let t = frame.to_local(target.lat_deg, target.lon_deg);
+    let (x, y) = (t.east_m, t.north_m);
+    if region.contains(x, y, REACH_TOLERANCE_M) {
+        return (true, None);
+    }
+    let v = region.vertices();
+    let nearest = (0..v.len())
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % v.len()]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len2 = dx * dx + dy * dy;
+            let k = if len2 > 0.0 {
+                (((x - a.0) * dx + (y - a.1) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a.0 + k * dx, a.1 + k * dy)
+        })
+        .min_by(|p, q| {
+            let d = |p: &(f64, f64)| (p.0 - x).hypot(p.1 - y);
+            d(p).total_cmp(&d(q))
+        });
+    let best = nearest.map(|(e, n)| {
+        frame.to_geo(homeward_planner::geo::Ne {
+            north_m: n,
+            east_m: e,
+        })
+    });
+    (false, best)
+}
+
 /// Where the parafoil can still land from here: the forward reachable region to the
-/// ground, as a GeoJSON FeatureCollection.
+/// ground, in the local frame at `start`.
 fn reachable(
     start: &State,
     ground_m: f64,
     wind: &dyn WindField,
     cfg: &LivePlanConfig,
-) -> Option<serde_json::Value> {
+) -> Option<Convex> {
     if start.alt_m <= ground_m + 1.0 {
         return None;
     }
@@ -244,16 +307,22 @@ fn reachable(
         REGION_STAGE_M,
     );
     let r = regions(&stages, (0.0, 0.0), (0.0, 0.0), &Uncertainty::none());
-    let frame = LocalFrame::new(start.lat_deg, start.lon_deg);
-    let props = serde_json::json!({ "kind": "reachable", "alt_m": ground_m, "scenario_count": 1 });
-    let f = polygon_feature(r.landing(false), &frame, props)?;
-    Some(serde_json::json!({ "type": "FeatureCollection", "features": [f] }))
+    Some(r.landing(false).clone()).filter(|c| !c.is_empty())
 }
 
 /// Follows the live stream and publishes a prediction per flight as fixes arrive: at most
 /// one computation per `min_interval`, and always one after the last fix of a burst of data.
-pub async fn run(hub: Hub, dataset: Option<Dataset>, cfg: LivePlanConfig, source: &'static str) {
+pub async fn run(
+    hub: Hub,
+    store: Store,
+    dataset: Option<Dataset>,
+    cfg: LivePlanConfig,
+    source: &'static str,
+) {
     let mut rx = hub.subscribe_typed();
+    // Flights whose target was last seen out of reach: one event when it leaves, one when
+    // it comes back.
+    let watch = std::sync::Arc::new(std::sync::Mutex::new(HashMap::<i64, bool>::new()));
     let mut tracks: HashMap<i64, Vec<Fix>> = HashMap::new();
     // Flights with fixes not yet planned on.
     let mut dirty: Vec<i64> = Vec::new();
@@ -292,16 +361,72 @@ pub async fn run(hub: Hub, dataset: Option<Dataset>, cfg: LivePlanConfig, source
                 next_due = tokio::time::Instant::now() + cfg.min_interval;
                 let jobs: Vec<(i64, Vec<Fix>)> =
                     dirty.drain(..).filter_map(|id| tracks.get(&id).map(|t| (id, t.clone()))).collect();
-                let (ds, c, hub) = (dataset.clone(), cfg.clone(), hub.clone());
-                busy = Some(tokio::task::spawn_blocking(move || {
-                    for (flight_id, fixes) in jobs {
-                        if let Some(prediction) = compute(&fixes, ds.as_ref(), &c, crate::store::now_ms()) {
-                            hub.publish(&LiveMessage::Prediction { flight_id, prediction });
+                let (ds, c, hub, store, watch) =
+                    (dataset.clone(), cfg.clone(), hub.clone(), store.clone(), watch.clone());
+                busy = Some(tokio::spawn(async move {
+                    let targets = store.flight_targets().await.unwrap_or_default();
+                    let hub2 = hub.clone();
+                    let done = tokio::task::spawn_blocking(move || {
+                        let mut out = Vec::new();
+                        for (flight_id, fixes) in jobs {
+                            let target = targets.get(&flight_id);
+                            if let Some(prediction) = compute(&fixes, ds.as_ref(), &c, target, crate::store::now_ms()) {
+                                hub2.publish(&LiveMessage::Prediction { flight_id, prediction: prediction.clone() });
+                                out.push((flight_id, prediction));
+                            }
                         }
+                        out
+                    })
+                    .await
+                    .unwrap_or_default();
+                    for (flight_id, p) in done {
+                        report_reach(&store, &hub, &watch, flight_id, &p).await;
                     }
                 }));
             }
         }
+    }
+}
+
+/// Records and publishes a change of the target's reachability as an event.
+async fn report_reach(
+    store: &Store,
+    hub: &Hub,
+    watch: &std::sync::Mutex<HashMap<i64, bool>>,
+    flight_id: i64,
+    p: &LivePrediction,
+) {
+    let Some(reachable) = p.target_reachable else {
+        return;
+    };
+    let was_out = watch
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(flight_id, !reachable)
+        .unwrap_or(false);
+    let (kind, message) = match (reachable, was_out, &p.best_landing) {
+        (false, false, Some(b)) => (
+            "target_unreachable",
+            format!(
+                "the target is outside the region the parafoil can still reach; best landing left {:.5}, {:.5}",
+                b.lat_deg, b.lon_deg
+            ),
+        ),
+        (false, false, None) => (
+            "target_unreachable",
+            "the target is outside the region the parafoil can still reach".to_string(),
+        ),
+        (true, true, _) => (
+            "target_reachable",
+            "the target is inside the reachable region again".to_string(),
+        ),
+        _ => return,
+    };
+    if let Ok(event) = store
+        .add_event(flight_id, crate::store::now_ms(), kind, &message)
+        .await
+    {
+        hub.publish(&LiveMessage::Event { event });
     }
 }
 
@@ -340,7 +465,7 @@ mod tests {
             burst_alt_m: 10_000.0,
             ..Default::default()
         };
-        let p = compute(&flight(600, 0), None, &cfg, 0).unwrap();
+        let p = compute(&flight(600, 0), None, &cfg, None, 0).unwrap();
         let burst = p.burst.unwrap();
         assert!((burst.alt_m.unwrap() - 10_000.0).abs() < 1.0);
         // 6000 m more at 5 m/s in a 10 m/s westerly (measured winds, held above): 12 km east.
@@ -379,11 +504,44 @@ mod tests {
 
     #[test]
     fn during_descent_it_reports_the_sea_level_rate_and_the_reachable_region() {
-        let p = compute(&flight(600, 200), None, &LivePlanConfig::default(), 0).unwrap();
+        let p = compute(&flight(600, 200), None, &LivePlanConfig::default(), None, 0).unwrap();
         let rate = p.sea_level_descent_rate_mps.unwrap();
         assert!((rate - 5.0).abs() < 0.1, "sea-level rate {rate}");
         assert!(p.burst.is_none() && p.landing.is_some());
         let region = p.reachable_region.unwrap();
         assert_eq!(region["features"][0]["geometry"]["type"], "Polygon");
+        assert_eq!(p.target_reachable, None, "no target, nothing to watch");
+    }
+
+    #[test]
+    fn a_target_downwind_is_reachable_and_one_far_upwind_is_not_with_the_nearest_landing_left() {
+        let fixes = flight(600, 200);
+        let cfg = LivePlanConfig::default();
+        let p = compute(&fixes, None, &cfg, None, 0).unwrap();
+        let landing = p.landing.unwrap();
+        // Where it would land anyway is inside what it can reach.
+        let near = Waypoint {
+            lat_deg: landing.lat_deg,
+            lon_deg: landing.lon_deg,
+            alt_m: 1000.0,
+        };
+        let p = compute(&fixes, None, &cfg, Some(&near), 0).unwrap();
+        assert_eq!(p.target_reachable, Some(true));
+        assert!(p.best_landing.is_none());
+        // 60 km west, into a 10 m/s wind, from a few km up: out of reach.
+        let far = Waypoint {
+            lon_deg: landing.lon_deg - 60.0 / (111.32 * 40f64.to_radians().cos()),
+            ..near
+        };
+        let p = compute(&fixes, None, &cfg, Some(&far), 0).unwrap();
+        assert_eq!(p.target_reachable, Some(false));
+        let best = p.best_landing.unwrap();
+        // The best landing left lies between the target and the predicted landing, on the
+        // region's edge: west of the landing, east of the target.
+        assert!(best.lon_deg < landing.lon_deg && best.lon_deg > far.lon_deg);
+        let d = |lat: f64, lon: f64| {
+            homeward_planner::geo::ground_distance_m(lat, lon, far.lat_deg, far.lon_deg)
+        };
+        assert!(d(best.lat_deg, best.lon_deg) < d(landing.lat_deg, landing.lon_deg));
     }
 }

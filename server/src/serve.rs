@@ -123,6 +123,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
     let primary: &'static str = Box::leak(cfg.primary.to_string().into_boxed_str());
     tokio::spawn(crate::live_planning::run(
         hub.clone(),
+        store.clone(),
         wind.clone(),
         cfg.live_planning.clone(),
         primary,

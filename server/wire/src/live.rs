@@ -70,6 +70,13 @@ pub struct LivePrediction {
     pub measured_winds: Vec<(f64, f64, f64)>,
     /// Guided reachable region from the current position, GeoJSON FeatureCollection.
     pub reachable_region: Option<serde_json::Value>,
+    /// With an uploaded target and a reachable region: whether the target is still inside it.
+    #[serde(default)]
+    pub target_reachable: Option<bool>,
+    /// When the target is out of reach: the point of the reachable region nearest to it, the
+    /// best landing left.
+    #[serde(default)]
+    pub best_landing: Option<GeoPoint>,
 }
 
 /// Health of one serial link.
