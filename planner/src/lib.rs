@@ -20,3 +20,4 @@ pub mod track;
 pub mod units;
 pub mod waypoints;
 pub mod wind;
+pub mod window;

@@ -252,13 +252,55 @@ pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction
     })
 }
 
-/// Plans the guided descent: regions from the predicted deployment point to the target,
-/// waypoints through the robust corridor, and the flight that follows them.
-pub fn plan_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Plan, ScenarioError> {
-    let (Some(canopy), Some(target), Some(p)) = (s.canopy(), s.target, &s.parafoil) else {
+/// The controlled descent's feasible regions, from the predicted deployment down to the
+/// final-approach aim, in the local frame of the deployment point.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    pub frame: LocalFrame,
+    pub regions: Regions,
+    /// Where the final approach starts (its drift then ends on the target).
+    pub aim: GeoPoint,
+    /// The aim in `frame`, (east, north) m.
+    pub aim_local: (f64, f64),
+}
+
+impl Reach {
+    /// The aim lies in the robust landing region: the target is reachable whatever the
+    /// uncertainty set does.
+    pub fn reachable(&self) -> bool {
+        let (x, y) = self.aim_local;
+        self.regions.landing(true).contains(x, y, 1.0)
+    }
+
+    /// How far inside the robust landing region the aim is, m (negative outside).
+    pub fn margin_m(&self) -> Option<f64> {
+        let (x, y) = self.aim_local;
+        self.regions.landing(true).margin_m(x, y)
+    }
+
+    /// The robust landing region's point nearest the aim: where the payload can be
+    /// brought instead when the target is out of reach.
+    pub fn nearest_reachable(&self) -> Option<GeoPoint> {
+        let (x, y) = self.aim_local;
+        let (east_m, north_m) = self.regions.landing(true).nearest(x, y)?;
+        let (lat_deg, lon_deg) = self.frame.to_geo(Ne { north_m, east_m });
+        Some(GeoPoint {
+            lat_deg,
+            lon_deg,
+            alt_m: self.aim.alt_m,
+        })
+    }
+}
+
+/// The regions of the controlled descent of a predicted flight.
+pub fn reach(
+    s: &Scenario,
+    wind: &dyn WindField,
+    prediction: &Prediction,
+) -> Result<Reach, ScenarioError> {
+    let (Some(canopy), Some(target)) = (s.canopy(), s.target) else {
         return Err(ScenarioError::NotPlannable);
     };
-    let prediction = predict_scenario(s, wind)?;
     let deploy = prediction.deployment.ok_or(ScenarioError::NoDeployment)?;
     // Winds depend on altitude only in the planning model: take the column halfway
     // between the deployment point and the target, at the deployment time.
@@ -280,6 +322,42 @@ pub fn plan_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Plan, Scenari
     let aim_ne = frame.to_local(aim.lat_deg, aim.lon_deg);
     let aim_local = (aim_ne.east_m, aim_ne.north_m);
     let regions = regions(&stages, (0.0, 0.0), aim_local, &s.uncertainty);
+    Ok(Reach {
+        frame,
+        regions,
+        aim,
+        aim_local,
+    })
+}
+
+/// Plans the guided descent: regions from the predicted deployment point to the target,
+/// waypoints through the robust corridor, and the flight that follows them.
+pub fn plan_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Plan, ScenarioError> {
+    if s.canopy().is_none() || s.target.is_none() {
+        return Err(ScenarioError::NotPlannable);
+    }
+    let prediction = predict_scenario(s, wind)?;
+    let reach = reach(s, wind, &prediction)?;
+    plan_in_reach(s, wind, prediction, reach)
+}
+
+/// Waypoints through the robust corridor of `reach` and the flight that follows them.
+pub fn plan_in_reach(
+    s: &Scenario,
+    wind: &dyn WindField,
+    prediction: Prediction,
+    reach: Reach,
+) -> Result<Plan, ScenarioError> {
+    let (Some(target), Some(p)) = (s.target, &s.parafoil) else {
+        return Err(ScenarioError::NotPlannable);
+    };
+    let deploy = prediction.deployment.ok_or(ScenarioError::NoDeployment)?;
+    let Reach {
+        frame,
+        regions,
+        aim_local,
+        ..
+    } = reach;
     let waypoints = plan_waypoints(&regions, &frame, (0.0, 0.0), aim_local, &s.plan.waypoints)?;
     let points: Vec<GeoPoint> = waypoints
         .mission()

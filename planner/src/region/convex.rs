@@ -26,6 +26,17 @@ pub fn directions() -> &'static [(f64, f64); DIRECTIONS] {
     })
 }
 
+/// The point of segment a–b nearest to p.
+fn closest_on_segment(a: (f64, f64), b: (f64, f64), p: (f64, f64)) -> (f64, f64) {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    if len2 == 0.0 {
+        return a;
+    }
+    let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0);
+    (a.0 + t * dx, a.1 + t * dy)
+}
+
 /// A convex polygon (possibly empty) in local east/north metres.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convex {
@@ -134,6 +145,35 @@ impl Convex {
                 .iter()
                 .zip(directions())
                 .all(|(h, (c, s))| x * c + y * s <= h + tol_m)
+    }
+
+    /// How far inside the point is, m: the distance to the nearest supporting line,
+    /// positive inside, negative outside (outside, a lower bound of the distance to the
+    /// region: use [`Convex::nearest`] for the point itself). `None` if empty.
+    pub fn margin_m(&self, x: f64, y: f64) -> Option<f64> {
+        (!self.empty).then(|| {
+            self.h
+                .iter()
+                .zip(directions())
+                .map(|(h, (c, s))| h - (x * c + y * s))
+                .fold(f64::INFINITY, f64::min)
+        })
+    }
+
+    /// The point of the region nearest to (x, y): the point itself when inside, else its
+    /// projection on the nearest edge. `None` if empty.
+    pub fn nearest(&self, x: f64, y: f64) -> Option<(f64, f64)> {
+        if self.contains(x, y, 0.0) {
+            return Some((x, y));
+        }
+        let v = self.vertices();
+        let n = v.len();
+        (0..n)
+            .map(|i| closest_on_segment(v[i], v[(i + 1) % n], (x, y)))
+            .min_by(|a, b| {
+                let d = |q: &(f64, f64)| (q.0 - x).hypot(q.1 - y);
+                d(a).total_cmp(&d(b))
+            })
     }
 
     /// Polygon vertices, counter-clockwise; empty if the region is empty. A single
@@ -270,6 +310,26 @@ fn polygon(h: &[f64; DIRECTIONS], lines: &[usize]) -> Vec<(f64, f64)> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn margin_and_nearest_point_of_a_square_like_disk() {
+        let d = Convex::disk(0.0, 0.0, 100.0);
+        // Inside: the distance to the circumscribed polygon's nearest side (the axis sides at 100 m).
+        let m = d.margin_m(60.0, 0.0).unwrap();
+        assert!((m - 40.0).abs() < 1e-9, "{m}");
+        assert_eq!(d.nearest(60.0, 0.0), Some((60.0, 0.0)));
+        // Outside along an axis: 50 m out, and the nearest point is on that side.
+        assert!((d.margin_m(150.0, 0.0).unwrap() + 50.0).abs() < 1e-9);
+        let (x, y) = d.nearest(150.0, 0.0).unwrap();
+        assert!((x - 100.0).abs() < 1e-6 && y.abs() < 1e-6, "{x} {y}");
+        // Outside on a diagonal: nearest point within the polygon's 0.12 % of the circle.
+        let (x, y) = d.nearest(300.0, 300.0).unwrap();
+        assert!((x.hypot(y) - 100.0).abs() < 0.2, "{x} {y}");
+        assert!((x - y).abs() < 1e-6);
+        assert_eq!(Convex::empty().margin_m(0.0, 0.0), None);
+        assert_eq!(Convex::empty().nearest(0.0, 0.0), None);
+    }
+
     use super::*;
 
     #[test]

@@ -73,6 +73,21 @@ impl<T: WindField + ?Sized> WindField for Box<T> {
     }
 }
 
+/// A field read once and flown from another time origin: its time 0 is `offset_s` after
+/// the inner field's (one forecast, many launch times).
+#[derive(Debug, Clone, Copy)]
+pub struct TimeShifted<W> {
+    pub inner: W,
+    pub offset_s: f64,
+}
+
+impl<W: WindField> WindField for TimeShifted<W> {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        self.inner
+            .wind_at(t_s + self.offset_s, lat_deg, lon_deg, alt_m)
+    }
+}
+
 /// The same wind everywhere: analytic test cases and calm-air runs.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ConstantWind(pub Wind);

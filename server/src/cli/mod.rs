@@ -5,6 +5,7 @@ pub mod backup_cmd;
 pub mod import_cmd;
 pub mod planner_cmds;
 pub mod sim_cmds;
+pub mod window_cmd;
 
 use clap::Subcommand;
 
@@ -16,6 +17,8 @@ pub enum ToolCommand {
     Sim(sim_cmds::SimCommand),
     /// Import a recorded flight (NMEA log, MAVLink tlog, our CSV/GeoJSON export) as a new flight.
     Import(import_cmd::ImportArgs),
+    /// Plan every launch time of a window on a GFS forecast: go/no-go, margin and miss by hour.
+    Window(window_cmd::WindowArgs),
     /// Copy the flight store to a new file, consistently, while the server keeps running.
     Backup(backup_cmd::BackupArgs),
 }
@@ -26,5 +29,6 @@ pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
         ToolCommand::Sim(c) => sim_cmds::run(c),
         ToolCommand::Import(a) => import_cmd::run(a),
         ToolCommand::Backup(a) => backup_cmd::run(a),
+        ToolCommand::Window(a) => window_cmd::run(a),
     }
 }
