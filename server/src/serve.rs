@@ -160,6 +160,9 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             tile_attribution: cfg.tile_attribution.clone(),
         },
     };
+    if nothing_given {
+        tokio::spawn(demo::upload_plan(state.clone(), cfg.demo_speed));
+    }
     let app = api::router(state, &console);
     let listener = tokio::net::TcpListener::bind(cfg.bind)
         .await

@@ -36,14 +36,28 @@ pub fn writes() -> OpenApiRouter<AppState> {
               (status = 409, description = "No autopilot link, link down, not in PRELAUNCH, or another upload running", body = homeward_wire::ApiError),
               (status = 502, description = "The autopilot did not take the plan, or read it back different", body = homeward_wire::ApiError)))]
 async fn upload(
-    State(store): State<Store>,
-    State(hub): State<Hub>,
-    State(health): State<Health>,
-    State(jobs): State<Jobs>,
-    State(autopilot): State<Autopilot>,
+    State(app): State<AppState>,
     Path(id): Path<i64>,
     Json(req): Json<MissionRequest>,
 ) -> Result<Json<MissionResult>, ApiError> {
+    send(&app, id, req).await.map(Json)
+}
+
+/// The upload as the endpoint runs it, for the server's own callers too (the demo uploads
+/// its plan this way, as the console would).
+pub(crate) async fn send(
+    app: &AppState,
+    id: i64,
+    req: MissionRequest,
+) -> Result<MissionResult, ApiError> {
+    use axum::extract::FromRef;
+    let (store, hub, health, jobs, autopilot) = (
+        Store::from_ref(app),
+        Hub::from_ref(app),
+        Health::from_ref(app),
+        Jobs::from_ref(app),
+        Autopilot::from_ref(app),
+    );
     mission::validate_request(&req).map_err(|e| ApiError::bad_request(e.to_string()))?;
     super::flights::require_flight(&store, id).await?;
     let Some(uplink) = autopilot.uplink.clone() else {
@@ -187,7 +201,7 @@ async fn upload(
         serde_json::to_value(&result).ok(),
     );
     if result.ok {
-        Ok(Json(result))
+        Ok(result)
     } else {
         Err(ApiError {
             status: StatusCode::BAD_GATEWAY,

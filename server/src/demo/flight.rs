@@ -1,14 +1,18 @@
-//! The demo flight, software in the loop: the planner's physics (US76 atmosphere, a wind
-//! profile, drag-limited free fall, the kinematic parafoil identified from the thesis
-//! airframe) flies the firmware's own autopilot ([`VirtualVehicle`]). The vehicle sees only
-//! NMEA on its GPS input and drives only its servo and relays; the physics follows them —
-//! the cut-down relay releases the balloon, the deploy relay opens the canopy.
+//! The demo flight, software in the loop: the planner's simulator physics (US76 atmosphere,
+//! the packed payload's drag-limited fall `sim::free_fall::FreeFallBody`, the kinematic
+//! parafoil identified from the thesis airframe) flies the firmware's own autopilot
+//! ([`VirtualVehicle`]) in the true wind ([`super::plan::TrueWind`], not the forecast the plan
+//! was made with). The vehicle sees only NMEA on its GPS input and drives only its servo and
+//! relays; the physics follows them — the cut-down relay releases the balloon, the deploy
+//! relay opens the canopy. It waits on the pad until it holds a mission (at most
+//! [`PAD_MAX_S`]).
 
 use homeward_firmware::params::Param;
 use homeward_firmware::phase::Phase;
-use homeward_planner::atmosphere::density_clamped_kg_m3;
 use homeward_planner::geo::{LocalFrame, Ne};
+use homeward_planner::scenario::FreeFallSpec;
 use homeward_planner::sim::flight_model::FlightModel;
+use homeward_planner::sim::free_fall::FreeFallBody;
 use homeward_planner::sim::kinematic::{Kinematic, KinematicParams};
 use homeward_planner::sim::sitl::ServoLinkage;
 use homeward_planner::sim::vec3::Vec3;
@@ -16,24 +20,37 @@ use homeward_planner::sim::Airframe;
 use homeward_planner::units::M_PER_FT;
 use homeward_planner::wind::{Wind, WindField};
 
+use super::plan::TrueWind;
+
 use crate::vehicle::{ByteSink, VirtualVehicle};
 
 /// Launch site: Deer Trail, Colorado, where the EOSS flights start.
 pub const LAUNCH_LAT_DEG: f64 = 39.62;
 pub const LAUNCH_LON_DEG: f64 = -104.04;
 pub const LAUNCH_ALT_M: f64 = 1580.0;
-const ASCENT_RATE_MPS: f64 = 5.0;
-/// The demo is shorter than a real flight: cut down at 12 km, deploy at 4 km.
-const DEMO_CUT_ALT_M: f32 = 12_000.0;
-const DEMO_DEPLOY_ALT_M: f32 = 4_000.0;
+pub const ASCENT_RATE_MPS: f64 = 5.0;
+/// The demo is shorter than a real flight: cut down at 12 km, deploy at 4 km (the vehicle's
+/// bench values; the uploaded plan sets them again).
+pub const DEMO_CUT_ALT_M: f32 = 12_000.0;
+pub const DEMO_DEPLOY_ALT_M: f32 = 4_000.0;
 /// The balloon bursts here if the cut-down never fires.
-const BURST_ALT_M: f64 = 14_000.0;
-/// Sea-level terminal velocity of the thesis's payload (12 lb, Cd 0.8, 0.5 ft²): 160.57 ft/s.
-const FREE_FALL_SL_MPS: f64 = 160.57 * M_PER_FT;
-const RHO0: f64 = 1.225;
-/// Time on the pad before launch: the autopilot sets its home from the first fixes, and the
-/// team has time to upload a mission while it is in PRELAUNCH (30 s at the default 20×).
-const PAD_S: f64 = 600.0;
+pub const BURST_ALT_M: f64 = 14_000.0;
+/// The thesis's payload packed: 12 lb, Cd 0.8, 0.5 ft² (160.57 ft/s at sea level).
+pub const FREE_FALL: FreeFallSpec = FreeFallSpec {
+    mass_kg: 12.0 * 0.453_592_37,
+    drag_coefficient: 0.8,
+    area_m2: 0.5 * M_PER_FT * M_PER_FT,
+};
+/// Least time on the pad before launch: the autopilot sets its home from the first fixes,
+/// and the team has time to upload a mission while it is in PRELAUNCH (30 s at the default
+/// 20×).
+pub const PAD_S: f64 = 600.0;
+/// Without a mission the vehicle launches anyway after this long.
+pub const PAD_MAX_S: f64 = 3.0 * PAD_S;
+/// Simulated seconds per real second on the pad, at most.
+pub const PAD_SPEED_MAX: f64 = 50.0;
+/// Free-fall integration step, s.
+const FALL_STEP_S: f64 = 0.02;
 const STEP_S: f64 = 0.1;
 /// The vehicle's main loop runs this often (the AVR loop spins much faster; 50 Hz is plenty).
 const TICK_MS: u32 = 20;
@@ -55,7 +72,7 @@ impl WindField for DemoWind {
 enum Physics {
     Pad,
     Ascent,
-    FreeFall,
+    FreeFall(FreeFallBody),
     Canopy(Box<Kinematic>),
     Landed,
 }
@@ -118,6 +135,14 @@ impl DemoFlight {
         self.t_s
     }
 
+    /// Simulated seconds per real second now, for a demo run at `speed`.
+    pub fn speed(&self, speed: f64) -> f64 {
+        match self.physics {
+            Physics::Pad => speed.min(PAD_SPEED_MAX),
+            _ => speed,
+        }
+    }
+
     pub fn landed(&self) -> bool {
         matches!(self.physics, Physics::Landed)
     }
@@ -146,28 +171,36 @@ impl DemoFlight {
         self.advance_physics();
         self.t_s += STEP_S;
         let now_ms = (self.t_s * 1000.0) as u32;
+        let mut sink = ByteSink::default();
+        // The main-loop turns before this instant come first: a turn timed before the fix
+        // it follows would find that fix in its future and the GPS stale.
+        self.ticks(now_ms - 1, &mut sink);
         if self.t_s >= self.next_gps_s {
             self.next_gps_s += 1.0;
             let nmea = self.nmea(epoch_ms + (self.t_s * 1000.0) as i64);
             self.vehicle.gps_bytes(nmea.as_bytes(), now_ms);
             out.nmea = Some(nmea);
         }
-        let mut sink = ByteSink::default();
-        while self.next_tick_ms <= now_ms {
-            let o = self.vehicle.tick(self.next_tick_ms, &mut sink);
+        self.ticks(now_ms, &mut sink);
+        out.mavlink = sink.0;
+        out
+    }
+
+    /// The vehicle's main-loop turns up to `until_ms`.
+    fn ticks(&mut self, until_ms: u32, sink: &mut ByteSink) {
+        while self.next_tick_ms <= until_ms {
+            let o = self.vehicle.tick(self.next_tick_ms, sink);
             self.servo_us = o.servo_us;
             self.follow_relays(o.cutdown_relay, o.deploy_relay);
             self.next_tick_ms += TICK_MS;
         }
-        out.mavlink = sink.0;
-        out
     }
 
     /// The physics obeys the relays: cut-down releases, deploy opens the canopy.
     fn follow_relays(&mut self, cutdown: bool, deploy: bool) {
         match self.physics {
-            Physics::Ascent if cutdown => self.physics = Physics::FreeFall,
-            Physics::FreeFall if deploy => {
+            Physics::Ascent if cutdown => self.physics = self.released(),
+            Physics::FreeFall(_) if deploy => {
                 let heading = self.vel_ned.y.atan2(self.vel_ned.x);
                 let mut k = Kinematic::new(self.canopy, self.frame, self.pos, heading);
                 k.t_s = self.t_s;
@@ -177,15 +210,30 @@ impl DemoFlight {
         }
     }
 
+    /// The packed payload let go where the balloon was, rising at the ascent rate.
+    fn released(&self) -> Physics {
+        let s = FREE_FALL;
+        Physics::FreeFall(FreeFallBody {
+            t_s: self.t_s,
+            pos: self.pos,
+            sink_mps: -ASCENT_RATE_MPS,
+            mass_kg: s.mass_kg,
+            cd_area_m2: s.drag_coefficient * s.area_m2,
+            step_s: FALL_STEP_S,
+            vel_ned: self.vel_ned,
+        })
+    }
+
     fn advance_physics(&mut self) {
         let (lat, lon) = self.frame.to_geo(Ne {
             north_m: self.pos.x,
             east_m: self.pos.y,
         });
-        let w = DemoWind.wind_at(self.t_s, lat, lon, self.pos.z);
+        let w = TrueWind.wind_at(self.t_s, lat, lon, self.pos.z);
         let vz = match &mut self.physics {
             Physics::Pad => {
-                if self.t_s >= PAD_S {
+                let has_mission = !self.vehicle.ap.mission().is_empty();
+                if self.t_s >= PAD_MAX_S || (self.t_s >= PAD_S && has_mission) {
                     self.physics = Physics::Ascent;
                 }
                 self.vel_ned = Vec3::ZERO;
@@ -193,18 +241,29 @@ impl DemoFlight {
             }
             Physics::Ascent => {
                 if self.pos.z >= BURST_ALT_M {
-                    self.physics = Physics::FreeFall;
+                    self.physics = self.released();
+                    return;
                 }
                 ASCENT_RATE_MPS
             }
-            Physics::FreeFall => {
-                -FREE_FALL_SL_MPS * (RHO0 / density_clamped_kg_m3(self.pos.z)).sqrt()
+            Physics::FreeFall(body) => {
+                let until = self.t_s + STEP_S;
+                while body.t_s < until - 1e-9 {
+                    body.step(&TrueWind, &self.frame);
+                }
+                self.pos = body.pos;
+                self.vel_ned = body.vel_ned;
+                if self.pos.z <= LAUNCH_ALT_M {
+                    self.pos.z = LAUNCH_ALT_M;
+                    self.physics = Physics::Landed;
+                }
+                return;
             }
             Physics::Canopy(k) => {
                 k.set_deflection(self.servo.deflection(self.servo_us));
                 let until = self.t_s + STEP_S;
                 while k.time_s() < until - 1e-9 {
-                    k.step(&DemoWind);
+                    k.step(&TrueWind);
                 }
                 self.pos = k.position();
                 self.vel_ned = k.velocity_ned();
@@ -276,6 +335,10 @@ mod tests {
             "demo flight: phases {phases:?}, top {top_alt_m:.0} m, landed after {:.0} s at {:?}",
             f.time_s(),
             f.position()
+        );
+        assert_eq!(
+            f.vehicle.ap.stale_events, 0,
+            "the vehicle's GPS never went stale"
         );
         // Released by the cut-down relay at its altitude, not by the balloon bursting.
         assert!(

@@ -1,6 +1,7 @@
 //! The embedded demo: with no tracker configured, a generated flight is written as NMEA
 //! into a pseudo-terminal, and the normal tracker path reads the other end. Nothing in the
-//! ingest path knows it is a demo.
+//! ingest path knows it is a demo. The server plans it with the demo's forecast and uploads
+//! the plan like any other (`plan.rs`).
 
 use std::io::Write;
 use std::os::fd::OwnedFd;
@@ -16,8 +17,10 @@ use nix::sys::termios::{cfmakeraw, tcgetattr, tcsetattr, SetArg};
 use crate::decode::nmea::with_checksum;
 
 mod flight;
+mod plan;
 
 pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG};
+pub use plan::{demo_plan, demo_scenario, run as upload_plan, TrueWind};
 
 /// One position of the demo flight, as the tracker reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,12 +119,17 @@ pub fn start(speed: f64, key: &[u8; 32]) -> anyhow::Result<DemoLinks> {
             let mut gps_out = std::fs::File::from(tracker.master);
             let mut ap_io = std::fs::File::from(autopilot.master);
             let epoch_ms = chrono::Utc::now().timestamp_millis();
-            let start = std::time::Instant::now();
+            let mut last = std::time::Instant::now();
+            let mut due_s = 0.0;
             let mut buf = [0u8; 1024];
             let mut announced = false;
             loop {
-                // Keep simulated time `speed` times ahead of the wall clock.
-                let due_s = start.elapsed().as_secs_f64() * speed;
+                // Keep simulated time `speed` times ahead of the wall clock (on the pad at
+                // most PAD_SPEED_MAX, so the vehicle's mission-protocol timeouts, in its own
+                // time, stay longer than a round trip to the ground station).
+                let now = std::time::Instant::now();
+                due_s += now.duration_since(last).as_secs_f64() * flight.speed(speed);
+                last = now;
                 while flight.time_s() < due_s {
                     let out = flight.step(epoch_ms);
                     if let Some(nmea) = out.nmea {

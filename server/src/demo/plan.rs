@@ -1,0 +1,185 @@
+//! The demo's default plan: the server holds the demo's forecast ([`DemoWind`]), plans the
+//! flight with it as the console would (the same planner, the same vehicle definition the
+//! demo physics flies), and — unless someone uploaded a plan first — sends the mission and
+//! its parameters through the normal upload while the vehicle waits on the pad. The flight
+//! then happens in [`TrueWind`], which differs from the forecast.
+
+use std::time::Duration;
+
+use anyhow::Context;
+use homeward_planner::geo::{GeoPoint, LocalFrame, Ne};
+use homeward_planner::mission::{plan_scenario, predict_scenario, VehiclePlan};
+use homeward_planner::scenario::{Ascent, DeployAlt, ParafoilSpec, Scenario, WindSpec};
+use homeward_planner::sim::kinematic::KinematicParams;
+use homeward_planner::sim::Airframe;
+use homeward_planner::wind::{Wind, WindField};
+use homeward_wire::Phase;
+
+use super::flight::{
+    DemoWind, ASCENT_RATE_MPS, BURST_ALT_M, DEMO_CUT_ALT_M, DEMO_DEPLOY_ALT_M, FREE_FALL,
+    LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_S, PAD_SPEED_MAX,
+};
+use crate::api::AppState;
+
+/// The target: this far downwind (east) of the forecast deployment point, m — inside what
+/// the canopy can reach from 4 km in the demo's winds, with height to spare.
+const TARGET_EAST_OF_DEPLOYMENT_M: f64 = 1500.0;
+
+/// The forecast's error, as the demo's weather really is: a wind differing from the
+/// forecast by about 1 m/s, turning with height (a realistic short-range forecast error).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TrueWind;
+
+/// Amplitude of the forecast error, m/s.
+const WIND_ERROR_MPS: f64 = 1.0;
+
+impl WindField for TrueWind {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        let w = DemoWind.wind_at(t_s, lat_deg, lon_deg, alt_m);
+        let turn = alt_m / 3000.0;
+        Wind {
+            east_mps: w.east_mps + WIND_ERROR_MPS * turn.cos(),
+            north_mps: w.north_mps + WIND_ERROR_MPS * turn.sin(),
+        }
+    }
+}
+
+/// The canopy the demo flies (the thesis parafoil, as the kinematic model trims it), in the
+/// planner's terms: sea-level airspeed and sink along the glide.
+pub fn demo_parafoil() -> anyhow::Result<ParafoilSpec> {
+    let k = KinematicParams::identify(&Airframe::thesis_parafoil())
+        .map_err(|e| anyhow::anyhow!("cannot trim the thesis parafoil: {e:?}"))?;
+    Ok(ParafoilSpec {
+        airspeed_mps: k.airspeed_sl_mps * k.glide_angle_rad.cos(),
+        sink_mps: k.airspeed_sl_mps * k.glide_angle_rad.sin(),
+        density_scaled: true,
+        deploy_alt_m: DeployAlt::Metres(f64::from(DEMO_DEPLOY_ALT_M)),
+        capture_radius_m: homeward_firmware::params::Param::CaptureM
+            .def()
+            .default
+            .into(),
+        final_approach_agl_m: homeward_firmware::params::Param::FinalAglM
+            .def()
+            .default
+            .into(),
+    })
+}
+
+/// The demo flight as a planner scenario, its target downwind of the forecast deployment.
+pub fn demo_scenario() -> anyhow::Result<Scenario> {
+    let launch = GeoPoint {
+        lat_deg: LAUNCH_LAT_DEG,
+        lon_deg: LAUNCH_LON_DEG,
+        alt_m: LAUNCH_ALT_M,
+    };
+    let mut s = Scenario {
+        name: "demo".into(),
+        launch,
+        ascent: Ascent {
+            rate_mps: Some(ASCENT_RATE_MPS),
+            burst_alt_m: Some(BURST_ALT_M),
+            balloon: None,
+            cut_alt_m: Some(f64::from(DEMO_CUT_ALT_M)),
+        },
+        free_fall: Some(FREE_FALL),
+        parafoil: Some(demo_parafoil()?),
+        parachute: None,
+        // Provisional: the deployment does not depend on it.
+        target: Some(launch),
+        // The winds are the demo's forecast, handed to the planner directly.
+        wind: WindSpec::Constant {
+            speed_mps: 0.0,
+            direction_deg: 0.0,
+        },
+        uncertainty: Default::default(),
+        plan: Default::default(),
+    };
+    let p = predict_scenario(&s, &DemoWind).context("predicting the demo flight")?;
+    let d = p.deployment.context("the demo flight has no deployment")?;
+    let frame = LocalFrame::new(d.lat_deg, d.lon_deg);
+    let (lat_deg, lon_deg) = frame.to_geo(Ne {
+        north_m: 0.0,
+        east_m: TARGET_EAST_OF_DEPLOYMENT_M,
+    });
+    s.target = Some(GeoPoint {
+        lat_deg,
+        lon_deg,
+        alt_m: LAUNCH_ALT_M,
+    });
+    Ok(s)
+}
+
+/// The demo's plan, made with its forecast.
+pub fn demo_plan() -> anyhow::Result<VehiclePlan> {
+    let s = demo_scenario()?;
+    let plan = plan_scenario(&s, &DemoWind).context("planning the demo flight")?;
+    Ok(plan.vehicle(&s))
+}
+
+/// Waits for the demo vehicle to report PRELAUNCH, gives the user the pad time (scaled to the
+/// demo's speed) to upload a plan of their own, and otherwise uploads the demo's plan
+/// through the normal upload.
+pub async fn run(app: AppState, speed: f64) {
+    // Planning takes a moment of CPU: off the async workers.
+    let plan = match tokio::task::spawn_blocking(demo_plan).await {
+        Ok(Ok(p)) => crate::mission::request_for(&p),
+        Ok(Err(e)) => {
+            tracing::warn!("demo: no plan to upload: {e:#}");
+            return;
+        }
+        Err(e) => {
+            tracing::warn!("demo: no plan to upload: {e:#}");
+            return;
+        }
+    };
+    let flight = loop {
+        let on_pad = app
+            .autopilot
+            .latest_status
+            .get()
+            .is_some_and(|s| s.phase == Phase::PRELAUNCH);
+        if let (true, Some(id)) = (on_pad, app.flight.get().await) {
+            break id;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    // Half the minimum pad time: the user's chance to upload first.
+    let pad_speed = speed.clamp(1.0, PAD_SPEED_MAX);
+    tokio::time::sleep(Duration::from_secs_f64(0.5 * PAD_S / pad_speed)).await;
+    for _ in 0..3 {
+        match app.store.flight_targets().await {
+            Ok(t) if t.contains_key(&flight) => {
+                tracing::info!(flight, "demo: a plan was uploaded, the demo's is not sent");
+                return;
+            }
+            _ => {}
+        }
+        match crate::api::send_mission(&app, flight, plan.clone()).await {
+            Ok(r) => {
+                tracing::info!(flight, message = %r.message, "demo: plan uploaded");
+                return;
+            }
+            Err(e) => {
+                tracing::warn!(flight, error = %e.message, "demo: plan upload failed");
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demo_plan_deploys_at_4_km_cuts_at_12_km_and_ends_at_the_aim_upwind_of_the_target() {
+        let p = demo_plan().unwrap();
+        let param = |n: &str| p.params.iter().find(|(m, _)| *m == n).map(|(_, v)| *v);
+        assert_eq!(param("DEPLOY_ALT_M"), Some(f64::from(DEMO_DEPLOY_ALT_M)));
+        assert_eq!(param("CUT_ALT_M"), Some(f64::from(DEMO_CUT_ALT_M)));
+        let aim = p.waypoints.last().unwrap();
+        // The demo's low winds blow east: the final spiral starts west of the target.
+        assert!(aim.lon_deg < p.target.lon_deg);
+        assert_eq!(p.target.alt_m, LAUNCH_ALT_M);
+    }
+}
