@@ -2,9 +2,11 @@
 //! mission, home and parameters. The AVR main loop feeds it bytes and a millisecond clock and
 //! applies `outputs()` to the pins; the planner's simulator does the same with simulated fixes.
 
+use crate::air::AirData;
 use crate::gps::{Fix, FixFault, Gps, GpsEvent};
 use crate::guidance::{
-    open_loop_steer_deg, servo_us, Guidance, GuidanceInputs, GuidanceOutputs, Nav, Waypoint,
+    open_loop_steer_deg, servo_us, Guidance, GuidanceInputs, GuidanceOutputs, Nav, PlanInput,
+    Waypoint,
 };
 use crate::params::{Param, ParamError, Params};
 use crate::phase::{Phase, PhaseMachine, Transition};
@@ -72,6 +74,19 @@ impl Events {
     }
 }
 
+/// The mission, or the home point when no valid mission exists (a free function, so that the
+/// guidance can be borrowed beside it).
+fn route_of<'a>(mission: &'a Mission, home: &'a Option<Waypoint>) -> &'a [Waypoint] {
+    if !mission.is_empty() {
+        mission.items()
+    } else {
+        match home {
+            Some(h) => core::slice::from_ref(h),
+            None => &[],
+        }
+    }
+}
+
 /// Which relay a ground test drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Relay {
@@ -97,6 +112,8 @@ pub struct Autopilot {
     deploy_until_ms: Option<u32>,
     gps_ok: bool,
     last_fix_ms: Option<u32>,
+    /// The last fix under canopy, for `plan` (the work that need not delay its servo).
+    plan_input: Option<PlanInput>,
     stale_reported: bool,
     last_fault: Option<FixFault>,
     pub stale_events: u16,
@@ -124,6 +141,7 @@ impl Autopilot {
             deploy_until_ms: None,
             gps_ok: false,
             last_fix_ms: None,
+            plan_input: None,
             stale_reported: false,
             last_fault: None,
             stale_events: 0,
@@ -169,6 +187,11 @@ impl Autopilot {
         self.last_nav.as_ref()
     }
 
+    /// The wind and airspeed estimates.
+    pub fn air(&self) -> &AirData {
+        &self.guidance.air
+    }
+
     /// True while the last fix was accepted and is fresh.
     pub fn gps_ok(&self) -> bool {
         self.gps_ok
@@ -176,14 +199,7 @@ impl Autopilot {
 
     /// The route guidance flies: the mission, or the home point when no valid mission exists.
     pub fn route(&self) -> &[Waypoint] {
-        if !self.mission.is_empty() {
-            self.mission.items()
-        } else {
-            match &self.home {
-                Some(h) => core::slice::from_ref(h),
-                None => &[],
-            }
-        }
+        route_of(&self.mission, &self.home)
     }
 
     /// Parses one GPS byte; returns a fix event when a GGA completes (step it with `on_gps_event`).
@@ -230,10 +246,12 @@ impl Autopilot {
         let ground_alt_m = self.home.map(|h| h.alt_m).unwrap_or(0.0);
         // Navigate, let the phase logic decide on this fix, then steer for the resulting phase
         // (so e.g. the spiral starts on the very fix that entered the capture circle).
-        let mut guidance = core::mem::take(&mut self.guidance);
-        let nav = match self.route() {
+        let nav = match route_of(&self.mission, &self.home) {
             [] => None,
-            route => Some(guidance.navigate(&fix.pos, fix.alt_m, route, &self.params)),
+            route => Some(
+                self.guidance
+                    .navigate(&fix.pos, fix.alt_m, route, &self.params),
+            ),
         };
         if let Some(seq) = nav.and_then(|n| n.reached) {
             self.events.push(Event::WaypointReached(seq));
@@ -256,8 +274,18 @@ impl Autopilot {
             ground_speed_mps: fix.ground_speed_mps,
             command,
         };
-        let out = nav.map(|n| guidance.steer(&n, &inputs, &self.params));
-        self.guidance = guidance;
+        let out = nav.map(|n| self.guidance.steer(&n, &inputs, &self.params));
+        if matches!(
+            self.phases.phase(),
+            Phase::Control | Phase::Spiral | Phase::Final
+        ) {
+            // Under canopy: the wind fit learns from the fix in `plan`, after the servo is set.
+            self.plan_input = Some(PlanInput {
+                time_ms: fix.time_ms,
+                course_deg: fix.course_deg,
+                speed_mps: fix.ground_speed_mps,
+            });
+        }
         self.servo_us = match &out {
             Some(o) => o.servo_us,
             // No route: only the open-loop commands make sense.
@@ -282,9 +310,24 @@ impl Autopilot {
         self.servo_us = servo_us(open_loop_steer_deg(cmd, &self.params), &self.params);
     }
 
-    /// Periodic housekeeping (every main-loop pass): stale-fix detection, relay timing and
-    /// deferred EEPROM writes.
+    /// A fix's work that its servo command need not wait for is pending (see `plan`).
+    pub fn plan_pending(&self) -> bool {
+        self.plan_input.is_some()
+    }
+
+    /// The rest of the last fix's work, after its step has set the servo: the wind fit
+    /// learns from it. `tick` runs it when the main loop has not (the AVR runs and times it
+    /// on its own).
+    pub fn plan(&mut self) {
+        if let Some(f) = self.plan_input.take() {
+            self.guidance.plan(&f, &self.params);
+        }
+    }
+
+    /// Periodic housekeeping (every main-loop pass): the pending `plan`, stale-fix detection,
+    /// relay timing and deferred EEPROM writes.
     pub fn tick<E: Eeprom>(&mut self, now_ms: u32, e: &mut E) -> Outputs {
+        self.plan();
         if self.home_unsaved {
             self.home_unsaved = false;
             if let Some(h) = self.home {

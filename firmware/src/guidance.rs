@@ -6,7 +6,9 @@
 //! steering = right turn. Heading error = bearing − course wrapped into (−180°, 180°]
 //! (negative → turn left, thesis §4.2).
 
+use crate::air::AirData;
 use crate::geo::{leg, wrap_180, GeoPoint};
+use crate::mathf::sin_cos;
 use crate::params::{Param, Params};
 
 /// A route point. `alt_m` is the altitude (m MSL) at which the plan expects to be over it:
@@ -43,6 +45,14 @@ pub struct GuidanceInputs {
     pub course_deg: f32,
     pub ground_speed_mps: f32,
     pub command: SteerCommand,
+}
+
+/// What the after-step `Guidance::plan` needs of an accepted fix under canopy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanInput {
+    pub time_ms: u32,
+    pub course_deg: f32,
+    pub speed_mps: f32,
 }
 
 /// Result of one guidance step.
@@ -97,12 +107,15 @@ impl Nav {
     };
 }
 
-/// Guidance state: the active waypoint and the PI integrator.
+/// Guidance state: the active waypoint, the PI integrator and the air-data estimates.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Guidance {
     active: u16,
     integrator_deg: f32,
     last_ms: Option<u32>,
+    /// Wind and airspeed (fed by `plan` under canopy).
+    pub air: AirData,
+    air_last_ms: Option<u32>,
 }
 
 /// Longest integration step: after a GPS gap the integrator must not jump.
@@ -114,12 +127,32 @@ impl Guidance {
             active: 0,
             integrator_deg: 0.0,
             last_ms: None,
+            air: AirData::new(),
+            air_last_ms: None,
         }
     }
 
-    /// Restarts the route at its first waypoint (a new mission became active).
+    /// Restarts the route at its first waypoint (a new mission became active); the air-data
+    /// estimates stay.
     pub fn restart(&mut self) {
-        *self = Guidance::new();
+        self.active = 0;
+        self.integrator_deg = 0.0;
+        self.last_ms = None;
+    }
+
+    /// The work of a fix under canopy that its servo command need not wait for (the AVR runs
+    /// it in the main-loop pass after the step): the wind fit learns the fix's ground
+    /// velocity.
+    #[inline(never)]
+    pub fn plan(&mut self, fix: &PlanInput, p: &Params) {
+        let (s, c) = sin_cos(fix.course_deg * (core::f32::consts::PI / 180.0));
+        let dt_s = match self.air_last_ms {
+            Some(t) => fix.time_ms.wrapping_sub(t).min(MAX_DT_MS) as f32 * 1e-3,
+            None => 0.0,
+        };
+        self.air_last_ms = Some(fix.time_ms);
+        self.air
+            .update((fix.speed_mps * c, fix.speed_mps * s), dt_s, p);
     }
 
     pub fn active_waypoint(&self) -> u16 {

@@ -3,6 +3,7 @@
 //! `guidance::Guidance::step` is the steering law; `params` holds every tunable.
 #![no_std]
 
+pub mod air;
 pub mod autopilot;
 pub mod geo;
 pub mod gps;

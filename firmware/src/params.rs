@@ -16,7 +16,14 @@ macro_rules! param_table {
         pub enum Param { $( $(#[$doc])* $id, )+ }
 
         /// Definitions in index order.
-        pub const DEFS: &[ParamDef] = &[ $( ParamDef { name: $name, default: $default, min: $min, max: $max, unit: $unit }, )+ ];
+        pub const DEFS: &[ParamDef] = &[ $( ParamDef {
+            name: $name,
+            default: $default,
+            min: $min,
+            max: $max,
+            #[cfg(not(target_arch = "avr"))]
+            unit: $unit,
+        }, )+ ];
 
         const ALL: &[Param] = &[ $( Param::$id, )+ ];
     };
@@ -75,6 +82,11 @@ param_table! {
     MinGsMps = "MIN_GS", 1.0, 0.0, 10.0, "m/s";
     /// GPS serial speed, applied at boot: 4800 (Garmin GPS 18, thesis §5.4) or 9600.
     GpsBaud = "GPS_BAUD", 4800.0, 4800.0, 9600.0, "baud";
+    /// Prior true airspeed in straight flight, until the wind fit measures it (the thesis
+    /// parafoil's sea-level trim, eq. 2.8): scales the fit's conditioning test and bounds.
+    AirspeedMps = "AIRSPEED_MPS", 12.7, 1.0, 40.0, "m/s";
+    /// Memory of the wind fit: fixes this old weigh e⁻¹ (the wind changes with height).
+    WindTauS = "WIND_TAU_S", 120.0, 5.0, 600.0, "s";
 }
 
 /// Number of parameters.
@@ -88,6 +100,9 @@ pub struct ParamDef {
     pub default: f32,
     pub min: f32,
     pub max: f32,
+    /// For the README and the ground only: the AVR build leaves it out (its static data
+    /// lives in SRAM).
+    #[cfg(not(target_arch = "avr"))]
     pub unit: &'static str,
 }
 

@@ -69,6 +69,13 @@ pub extern "C" fn main() -> ! {
             hal::pins::set_check_marker(false);
             link.act(now, ap, &mut ee, &mut tx);
         }
+        if ap.plan_pending() {
+            // The rest of the fix's work (estimates, terminal re-plan), after its servo is
+            // set: PC0 brackets it too, so the emulator times it as a step of its own.
+            hal::pins::set_marker(true);
+            ap.plan();
+            hal::pins::set_marker(false);
+        }
         let out = ap.tick(now, &mut ee);
         if out.servo_us != servo_us {
             servo_us = out.servo_us;

@@ -1,5 +1,6 @@
 //! The 1 Hz telemetry set: HEARTBEAT, SYS_STATUS (error counters), GPS_RAW_INT,
-//! GLOBAL_POSITION_INT, SERVO_OUTPUT_RAW and MISSION_CURRENT.
+//! GLOBAL_POSITION_INT, WIND_COV (once the wind is estimated), SERVO_OUTPUT_RAW and
+//! MISSION_CURRENT.
 
 use super::{Link, Sink};
 use crate::autopilot::Autopilot;
@@ -96,6 +97,22 @@ pub(super) fn send_all<S: Sink>(link: &mut Link, now_ms: u32, ap: &Autopilot, ou
             hdg_cdeg: (f.course_deg * 100.0) as u16,
         };
         link.send(&pos, out);
+    }
+
+    let air = ap.air();
+    if air.fits > 0 {
+        let wind = WindCov {
+            time_usec: now_ms as u64 * 1000,
+            wind_x: air.wind_n_mps,
+            wind_y: air.wind_e_mps,
+            wind_z: 0.0,
+            var_horiz: 0.0,
+            var_vert: 0.0,
+            wind_alt: ap.gps.last_fix().map_or(0.0, |f| f.alt_m),
+            horiz_accuracy: 0.0,
+            vert_accuracy: 0.0,
+        };
+        link.send(&wind, out);
     }
 
     let o = ap.outputs(now_ms);

@@ -200,6 +200,21 @@ crate::__mav_dialect! {
         target_component: u8,
     }
 
+    /// WIND_COV (#231): the on-board wind estimate (`air`), wind_x / wind_y toward north /
+    /// east, at wind_alt (m MSL); variances and accuracies are not estimated (0: JSON
+    /// ground tools choke on NaN).
+    WindCov = 231, "WIND_COV" {
+        time_usec: u64,
+        wind_x: f32,
+        wind_y: f32,
+        wind_z: f32,
+        var_horiz: f32,
+        var_vert: f32,
+        wind_alt: f32,
+        horiz_accuracy: f32,
+        vert_accuracy: f32,
+    }
+
     /// STATUSTEXT (#253): text is NUL-padded, not NUL-terminated when 50 chars long.
     StatusText = 253, "STATUSTEXT" {
         severity: u8,

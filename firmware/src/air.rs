@@ -1,0 +1,156 @@
+//! What the vehicle knows of the air it flies in, from GPS alone (there is no compass):
+//! the wind and its airspeed.
+//!
+//! Flying at a constant airspeed V through a steady wind W, every ground velocity lies
+//! on a circle of radius V about W, so a least-squares circle fit over the recent fixes gives
+//! both (Kåsa's fit: |v|² = 2 W·v + c is linear in W and c, V² = c + |W|²). The fit keeps
+//! exponentially weighted means and covariances of (vn, ve, |v|²), centred so that f32 keeps
+//! its digits, and solves a 2×2 system per fix: a few dozen soft-float operations and one
+//! square root on the AVR. It needs turns: while the ground velocities do not spread round
+//! the circle the last good estimate is held (before the first one: calm air at the
+//! AIRSPEED_MPS prior).
+
+use crate::mathf::sqrt;
+use crate::params::{Param, Params};
+
+/// The fit is trusted once the ground velocities spread over the circle: the determinant of
+/// their covariance (the product of its eigenvalues) above this fraction of V⁴. A full circle
+/// gives V⁴/4; straight flight with GPS noise gives ~0.
+const MIN_SPREAD: f32 = 0.005;
+
+/// The estimates, and the running sums behind them.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct AirData {
+    fixes: u16,
+    mean: [f32; 3],
+    /// Covariances xx, xy, yy, xz, yz of (vn, ve, |v|²).
+    cov: [f32; 5],
+    /// Wind toward north / east, m/s.
+    pub wind_n_mps: f32,
+    pub wind_e_mps: f32,
+    /// Airspeed as a multiple of the AIRSPEED_MPS prior.
+    airspeed_ratio: f32,
+    /// The last solve gave a well-conditioned fit.
+    pub fitted: bool,
+    /// Fits accepted since the canopy opened.
+    pub fits: u16,
+}
+
+impl AirData {
+    pub const fn new() -> Self {
+        AirData {
+            fixes: 0,
+            mean: [0.0; 3],
+            cov: [0.0; 5],
+            wind_n_mps: 0.0,
+            wind_e_mps: 0.0,
+            airspeed_ratio: 1.0,
+            fitted: false,
+            fits: 0,
+        }
+    }
+
+    /// True airspeed, m/s: the fitted one, else the prior.
+    pub fn airspeed_mps(&self, p: &Params) -> f32 {
+        p.get(Param::AirspeedMps) * self.airspeed_ratio
+    }
+
+    /// One fix under canopy: ground velocity (north, east) m/s and the time since the
+    /// previous fix.
+    #[inline(never)]
+    pub fn update(&mut self, (vn, ve): (f32, f32), dt_s: f32, p: &Params) {
+        self.fixes = self.fixes.saturating_add(1);
+        // Plain averaging while the memory fills, then exponential forgetting.
+        let a = (1.0 / self.fixes as f32)
+            .max(dt_s / p.get(Param::WindTauS))
+            .min(1.0);
+        let z = vn * vn + ve * ve;
+        let d = [vn - self.mean[0], ve - self.mean[1], z - self.mean[2]];
+        for (m, di) in self.mean.iter_mut().zip(d) {
+            *m += a * di;
+        }
+        let b = 1.0 - a;
+        for (ci, prod) in self.cov.iter_mut().zip([
+            d[0] * d[0],
+            d[0] * d[1],
+            d[1] * d[1],
+            d[0] * d[2],
+            d[1] * d[2],
+        ]) {
+            *ci = b * (*ci + a * prod);
+        }
+        self.solve(p);
+    }
+
+    /// The circle fit from the running sums.
+    #[inline(never)]
+    fn solve(&mut self, p: &Params) {
+        let [cxx, cxy, cyy, cxz, cyz] = self.cov;
+        let det = cxx * cyy - cxy * cxy;
+        let va = p.get(Param::AirspeedMps);
+        let v4 = va * va * va * va;
+        self.fitted = false;
+        if det > MIN_SPREAD * v4 {
+            let k = 0.5 / det;
+            let wn = k * (cyy * cxz - cxy * cyz);
+            let we = k * (cxx * cyz - cxy * cxz);
+            // Mean of |v − W|²: the squared radius.
+            let r2 =
+                self.mean[2] - 2.0 * (wn * self.mean[0] + we * self.mean[1]) + wn * wn + we * we;
+            let ratio = sqrt(r2) / va;
+            if (0.5..2.0).contains(&ratio) && wn * wn + we * we < 60.0 * 60.0 {
+                self.wind_n_mps = wn;
+                self.wind_e_mps = we;
+                self.airspeed_ratio = ratio;
+                self.fitted = true;
+                self.fits = self.fits.saturating_add(1);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mathf::sin_cos;
+
+    /// Ground velocities of a vehicle at `va` turning at `rate_dps` in wind (wn, we).
+    fn fly(air: &mut AirData, va: f32, wn: f32, we: f32, rate_dps: f32, secs: u32, p: &Params) {
+        for k in 0..secs {
+            let (s, c) = sin_cos((k as f32 * rate_dps).to_radians());
+            air.update((wn + va * c, we + va * s), 1.0, p);
+        }
+    }
+
+    #[test]
+    fn the_circle_fit_finds_a_steady_wind_and_the_airspeed_in_a_turn() {
+        let p = Params::defaults();
+        let mut air = AirData::new();
+        fly(&mut air, 11.0, -4.0, 6.5, 15.0, 40, &p);
+        assert!(air.fitted);
+        assert!((air.wind_n_mps + 4.0).abs() < 0.01, "{air:?}");
+        assert!((air.wind_e_mps - 6.5).abs() < 0.01, "{air:?}");
+        assert!((air.airspeed_mps(&p) - 11.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn straight_flight_holds_the_last_estimate_and_before_any_fit_the_prior() {
+        let p = Params::defaults();
+        let mut air = AirData::new();
+        for _ in 0..30 {
+            air.update((8.0, 2.0), 1.0, &p);
+        }
+        assert!(!air.fitted);
+        assert_eq!((air.wind_n_mps, air.wind_e_mps), (0.0, 0.0));
+        assert_eq!(air.airspeed_mps(&p), p.get(Param::AirspeedMps));
+        // Turning: the straight fixes are forgotten (WIND_TAU_S) and the fit takes over.
+        fly(&mut air, 10.0, 3.0, 0.0, 20.0, 900, &p);
+        assert!(air.fitted);
+        let held = (air.wind_n_mps, air.wind_e_mps);
+        for _ in 0..20 {
+            air.update((13.0, 0.0), 1.0, &p);
+        }
+        assert!(!air.fitted || (air.wind_n_mps - held.0).abs() < 0.5);
+        assert!((air.wind_n_mps - 3.0).abs() < 0.5, "{air:?}");
+    }
+}
