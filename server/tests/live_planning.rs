@@ -82,3 +82,85 @@ async fn a_rising_balloon_gets_a_burst_and_release_now_prediction_live() {
         "winds measured on this ascent"
     );
 }
+
+/// A flight whose uploaded target is far upwind: once the descent is seen, the server says
+/// the target is out of reach, as an event naming the best landing left and in the
+/// prediction.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_landing_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tracker = FakeSerial::new();
+    let vehicle = support::vehicle::LossyVehicle::start(0.0, 3);
+    let server = Server::start(
+        dir.path(),
+        &["--tracker", &tracker.path, "--autopilot", &vehicle.path],
+    );
+    let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
+        .await
+        .unwrap();
+    let id = tokio::time::timeout(Duration::from_secs(15), async {
+        loop {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            if let LiveMessage::Status { flight_id, .. } = serde_json::from_str(&text).unwrap() {
+                return flight_id;
+            }
+        }
+    })
+    .await
+    .expect("an autopilot status");
+    // 60 km west of the launch, into the westerly the payload drifts in.
+    let target = homeward_wire::Waypoint {
+        lat_deg: 39.6,
+        lon_deg: -104.0 - 60.0 / (111.32 * 39.6f64.to_radians().cos()),
+        alt_m: 1600.0,
+    };
+    let body = homeward_wire::MissionRequest {
+        waypoints: vec![homeward_wire::Waypoint {
+            alt_m: 1904.8,
+            ..target
+        }],
+        target: Some(target),
+        params: Vec::new(),
+    };
+    let resp = reqwest::Client::new()
+        .post(server.url(&format!("/api/flights/{id}/mission")))
+        .bearer_auth(server.token())
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    // Up at 5 m/s for 3 minutes, then down at 5 m/s, drifting east at 10 m/s.
+    let mut alt = 1600.0;
+    for i in 0..300u32 {
+        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
+        alt += if i < 180 { 5.0 } else { -5.0 };
+        let t = format!("10{:02}{:02}", i / 60, i % 60);
+        tracker.write(epoch(&t, 39.6, lon, alt).as_bytes());
+    }
+    let (event, prediction) = tokio::time::timeout(Duration::from_secs(30), async {
+        let (mut event, mut prediction) = (None, None);
+        while event.is_none() || prediction.is_none() {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            match serde_json::from_str(&text).unwrap() {
+                LiveMessage::Event { event: e } if e.kind == "target_unreachable" => {
+                    event = Some(e)
+                }
+                LiveMessage::Prediction { prediction: p, .. } if p.target_reachable.is_some() => {
+                    prediction = Some(p)
+                }
+                _ => {}
+            }
+        }
+        (event.unwrap(), prediction.unwrap())
+    })
+    .await
+    .expect("a target_unreachable event and a prediction saying so");
+    assert_eq!(event.flight_id, id);
+    assert!(event.message.contains("best landing left"), "{}", event.message);
+    assert_eq!(prediction.target_reachable, Some(false));
+    let best = prediction.best_landing.unwrap();
+    // The best landing left is west of where it would land, toward the target.
+    let landing = prediction.landing.unwrap();
+    assert!(best.lon_deg < landing.lon_deg && best.lon_deg > target.lon_deg);
+}
