@@ -157,7 +157,11 @@ async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_land
     .await
     .expect("a target_unreachable event and a prediction saying so");
     assert_eq!(event.flight_id, id);
-    assert!(event.message.contains("best landing left"), "{}", event.message);
+    assert!(
+        event.message.contains("best landing left"),
+        "{}",
+        event.message
+    );
     assert_eq!(prediction.target_reachable, Some(false));
     let best = prediction.best_landing.unwrap();
     // The best landing left is west of where it would land, toward the target.
