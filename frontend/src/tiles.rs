@@ -59,6 +59,7 @@ mod tests {
             tile_url: Some("https://t.example/{z}/{x}/{y}.png".into()),
             offline_tiles: true,
             tile_attribution: Some("© example".into()),
+            ..Default::default()
         };
         assert_eq!(
             TileSource::from_config(&c),
@@ -75,6 +76,7 @@ mod tests {
             tile_url: Some("  ".into()),
             offline_tiles: true,
             tile_attribution: None,
+            ..Default::default()
         };
         assert_eq!(TileSource::from_config(&c), TileSource::Offline);
     }

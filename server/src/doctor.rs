@@ -126,7 +126,7 @@ pub async fn run(cfg: &ServeConfig, console: &crate::console::Console) -> Vec<Ch
         "signing",
         &cfg.data_dir.join(crate::signing::KEY_FILE),
     ));
-    out.push(forecast(cfg.wind.as_deref(), crate::store::now_ms() / 1000));
+    out.push(forecast(cfg, crate::store::now_ms() / 1000));
     out.push(console_files(console));
     out.push(tiles(cfg).await);
     out
@@ -470,22 +470,40 @@ fn secret_file(what: &'static str, path: &Path) -> Check {
 }
 
 /// The forecast loads, and still covers the coming hours.
-fn forecast(wind: Option<&Path>, now_s: i64) -> Check {
-    let Some(path) = wind else {
-        return Check::warn(
-            "forecast",
-            "none loaded: predictions use the scenario's wind table",
-            "give a GFS GRIB2 file with --wind for forecast winds",
-        );
-    };
-    let ds = match crate::wind::Dataset::load(path) {
-        Ok(ds) => ds,
-        Err(e) => {
-            return Check::fail(
-                "forecast",
-                format!("{e:#}"),
-                "download the file again (GRIB2 with HGT, UGRD, VGRD on isobaric levels)",
-            )
+/// The forecast the server will load: `--wind`, else the newest complete fetched run (a
+/// newer run that does not load is reported by its file).
+fn forecast(cfg: &ServeConfig, now_s: i64) -> Check {
+    let ds = match &cfg.wind {
+        Some(path) => match crate::wind::Dataset::load(path) {
+            Ok(ds) => ds,
+            Err(e) => {
+                return Check::fail(
+                    "forecast",
+                    format!("{e:#}"),
+                    "download the file again (GRIB2 with HGT, UGRD, VGRD on isobaric levels)",
+                )
+            }
+        },
+        None => {
+            let (found, errors) =
+                crate::forecast::newest(&cfg.data_dir.join(crate::forecast::WIND_DIR));
+            if let Some(e) = errors.first() {
+                return Check::fail(
+                    "forecast",
+                    e.clone(),
+                    "fetch the run again: `homeward wind fetch …`",
+                );
+            }
+            match found {
+                Some((_, ds)) => ds,
+                None => {
+                    return Check::warn(
+                        "forecast",
+                        "none loaded: predictions use the scenario's wind table",
+                        "fetch one with `homeward wind fetch --around LAT,LON`, or give --wind FILE.grib2",
+                    )
+                }
+            }
         }
     };
     let (first, last) = ds.valid_unix_s();

@@ -10,6 +10,8 @@ pub mod decode;
 pub mod demo;
 pub mod doctor;
 pub mod export;
+pub mod forecast;
+pub mod forecast_fetch;
 pub mod import;
 pub mod jobs;
 pub mod links;

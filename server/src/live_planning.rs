@@ -315,7 +315,7 @@ fn reachable(
 pub async fn run(
     hub: Hub,
     store: Store,
-    dataset: Option<Dataset>,
+    forecast: crate::forecast::SharedForecast,
     cfg: LivePlanConfig,
     source: &'static str,
 ) {
@@ -362,7 +362,7 @@ pub async fn run(
                 let jobs: Vec<(i64, Vec<Fix>)> =
                     dirty.drain(..).filter_map(|id| tracks.get(&id).map(|t| (id, t.clone()))).collect();
                 let (ds, c, hub, store, watch) =
-                    (dataset.clone(), cfg.clone(), hub.clone(), store.clone(), watch.clone());
+                    (forecast.current(), cfg.clone(), hub.clone(), store.clone(), watch.clone());
                 busy = Some(tokio::spawn(async move {
                     let targets = store.flight_targets().await.unwrap_or_default();
                     let hub2 = hub.clone();

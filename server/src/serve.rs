@@ -40,14 +40,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             cfg.data_dir.join(crate::signing::KEY_FILE).display()
         );
     }
-    let wind = match &cfg.wind {
-        Some(path) => {
-            let ds = crate::wind::Dataset::load(path)?;
-            info!(dataset = %ds.run_iso(), path = %path.display(), "wind dataset loaded");
-            Some(ds)
-        }
-        None => None,
-    };
+    let wind = load_forecast(&cfg)?;
     let tiles_configured = cfg.mbtiles.is_some();
     let tiles = match &cfg.mbtiles {
         Some(path) => Some(MbTiles::open(path).await?),
@@ -124,7 +117,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
     tokio::spawn(crate::live_planning::run(
         hub.clone(),
         store.clone(),
-        wind.clone(),
+        wind.0.clone(),
         cfg.live_planning.clone(),
         primary,
     ));
@@ -148,7 +141,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             latest_status: ctx.latest_status.clone(),
             lock: Default::default(),
         },
-        wind: Wind(wind),
+        wind: wind.clone(),
         replays: Default::default(),
         planner: Default::default(),
         allowed_hosts: api::AllowedHosts(std::sync::Arc::new(allowed_hosts)),
@@ -158,6 +151,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             tile_url: cfg.tile_url.clone(),
             offline_tiles: tiles_configured,
             tile_attribution: cfg.tile_attribution.clone(),
+            forecast: None,
         },
     };
     if nothing_given {
@@ -180,4 +174,26 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         })
         .await?;
     Ok(())
+}
+
+/// `--wind FILE` as given; otherwise the newest complete fetched run in the data folder
+/// (`homeward wind fetch`), watched so that a newer run replaces it without a restart.
+fn load_forecast(cfg: &ServeConfig) -> anyhow::Result<Wind> {
+    if let Some(path) = &cfg.wind {
+        let ds = crate::wind::Dataset::load(path)?;
+        info!(dataset = %ds.run_iso(), path = %path.display(), "wind dataset loaded");
+        return Ok(Wind(crate::forecast::SharedForecast::new(Some(ds))));
+    }
+    let wind_dir = cfg.data_dir.join(crate::forecast::WIND_DIR);
+    let (found, errors) = crate::forecast::newest(&wind_dir);
+    for e in &errors {
+        tracing::error!(error = %e, "a fetched forecast does not load");
+    }
+    let loaded = found.as_ref().map(|(dir, _)| dir.clone());
+    if let Some((dir, ds)) = &found {
+        info!(dataset = %ds.run_iso(), path = %dir.display(), "fetched forecast loaded");
+    }
+    let shared = crate::forecast::SharedForecast::new(found.map(|(_, ds)| ds));
+    tokio::spawn(crate::forecast::watch(wind_dir, shared.clone(), loaded));
+    Ok(Wind(shared))
 }

@@ -15,15 +15,36 @@ pub const MARGIN_H: f64 = 3.0;
 #[derive(Clone)]
 pub struct Dataset {
     pub gfs: Arc<GfsWind>,
+    /// The file or run folder it was read from.
+    pub source: String,
 }
 
 impl Dataset {
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let bytes = std::fs::read(path)
             .with_context(|| format!("cannot read wind dataset {}", path.display()))?;
-        let gfs =
-            GfsWind::from_grib2(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        Ok(Self { gfs: Arc::new(gfs) })
+        Self::from_grib2(&bytes, path.display().to_string())
+    }
+
+    /// Decodes GRIB2 bytes (one file, or a fetched run's files one after another);
+    /// `source` names them in errors and in `/api/config`.
+    pub fn from_grib2(bytes: &[u8], source: String) -> anyhow::Result<Self> {
+        let gfs = GfsWind::from_grib2(bytes).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+        Ok(Self {
+            gfs: Arc::new(gfs),
+            source,
+        })
+    }
+
+    /// What `/api/config` says of this dataset.
+    pub fn info(&self) -> homeward_wire::ForecastInfo {
+        let (from, to) = self.valid_unix_s();
+        homeward_wire::ForecastInfo {
+            run: self.run_iso(),
+            valid_from_ms: from * 1000,
+            valid_to_ms: to * 1000,
+            source: self.source.clone(),
+        }
     }
 
     /// Unix seconds the dataset covers (first and last forecast hour).

@@ -80,10 +80,11 @@ fn default_seed() -> u64 {
               (status = 503, description = "Too many jobs or planner computations running", body = homeward_wire::ApiError)))]
 async fn montecarlo(
     State(jobs): State<Jobs>,
-    State(Wind(dataset)): State<Wind>,
+    State(Wind(forecast)): State<Wind>,
     State(slots): State<PlannerSlots>,
     Json(req): Json<MonteCarloRequest>,
 ) -> Result<(StatusCode, Json<JobProgress>), ApiError> {
+    let dataset = forecast.current();
     if !(1..=MAX_RUNS).contains(&req.runs) {
         return Err(ApiError::bad_request(format!(
             "runs must be 1..={MAX_RUNS}, got {}",

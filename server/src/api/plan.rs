@@ -111,10 +111,11 @@ pub(super) async fn run_planner<T: Send + 'static>(
               BadScenario,
               PlannerBusy))]
 async fn predict(
-    State(Wind(dataset)): State<Wind>,
+    State(Wind(forecast)): State<Wind>,
     State(slots): State<PlannerSlots>,
     Json(req): Json<PlanRequest>,
 ) -> Result<Json<Value>, ApiError> {
+    let dataset = forecast.current();
     let geojson = run_planner(&slots, move || {
         let (scenario, wind) = load(dataset.as_ref(), &req)?;
         let p = predict_scenario(&scenario, wind.as_ref())
@@ -135,10 +136,11 @@ async fn predict(
               PlannerBusy))]
 async fn plan(
     State(store): State<Store>,
-    State(Wind(dataset)): State<Wind>,
+    State(Wind(forecast)): State<Wind>,
     State(slots): State<PlannerSlots>,
     Json(req): Json<PlanRequest>,
 ) -> Result<Json<Value>, ApiError> {
+    let dataset = forecast.current();
     if let Some(id) = req.flight_id {
         if !store.flight_exists(id).await? {
             return Err(ApiError::not_found(format!(

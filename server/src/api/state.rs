@@ -10,6 +10,7 @@ use homeward_wire::ConsoleConfig;
 use super::access::AllowedHosts;
 use super::openapi::Document;
 use crate::auth::Token;
+use crate::forecast::SharedForecast;
 use crate::jobs::Jobs;
 use crate::links::autopilot::{LatestStatus, Uplink};
 use crate::links::health::Health;
@@ -17,7 +18,6 @@ use crate::links::CurrentFlight;
 use crate::live::Hub;
 use crate::replay::Replays;
 use crate::store::{MbTiles, Store};
-use crate::wind::Dataset;
 
 /// What a mission upload needs: the uplink, its signing key and the gates in front of it.
 #[derive(Clone)]
@@ -31,9 +31,9 @@ pub struct Autopilot {
     pub lock: Arc<tokio::sync::Mutex<()>>,
 }
 
-/// The forecast dataset (`--wind`), when one was loaded.
+/// The forecast (`--wind`, or the newest fetched run, swapped when a newer one lands).
 #[derive(Clone, Default)]
-pub struct Wind(pub Option<Dataset>);
+pub struct Wind(pub SharedForecast);
 
 /// Offline tiles (`--mbtiles`), when a file was given.
 #[derive(Clone, Default)]

@@ -6,6 +6,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::Json;
+use super::state::Wind;
 use super::{ApiError, AppState};
 use crate::auth::Token;
 use crate::links::health::Health;
@@ -23,8 +24,14 @@ pub fn writes() -> OpenApiRouter<AppState> {
 /// What the console needs to know about this server
 #[utoipa::path(get, path = "/config", tag = "system",
     responses((status = 200, description = "Tile source and the like", body = ConsoleConfig)))]
-async fn config(State(console): State<ConsoleConfig>) -> Json<ConsoleConfig> {
-    Json(console)
+async fn config(
+    State(console): State<ConsoleConfig>,
+    State(Wind(forecast)): State<Wind>,
+) -> Json<ConsoleConfig> {
+    Json(ConsoleConfig {
+        forecast: forecast.current().map(|ds| ds.info()),
+        ..console
+    })
 }
 
 /// Health of every serial link

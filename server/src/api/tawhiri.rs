@@ -140,9 +140,10 @@ fn point(launch: DateTime<Utc>, s: &PState) -> Value {
               (status = 400, description = "Tawhiri error body {\"error\": {\"type\", \"description\"}}", body = Object),
               (status = 503, description = "No wind dataset loaded", body = Object)))]
 async fn predict(
-    State(Wind(dataset)): State<Wind>,
+    State(Wind(forecast)): State<Wind>,
     Query(q): Query<HashMap<String, String>>,
 ) -> Response {
+    let dataset = forecast.current();
     let started = Utc::now();
     let r = match parse(&q) {
         Ok(r) => r,

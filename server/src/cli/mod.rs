@@ -5,6 +5,7 @@ pub mod backup_cmd;
 pub mod import_cmd;
 pub mod planner_cmds;
 pub mod sim_cmds;
+pub mod wind_cmd;
 pub mod window_cmd;
 
 use clap::Subcommand;
@@ -17,6 +18,9 @@ pub enum ToolCommand {
     Sim(sim_cmds::SimCommand),
     /// Import a recorded flight (NMEA log, MAVLink tlog, our CSV/GeoJSON export) as a new flight.
     Import(import_cmd::ImportArgs),
+    /// Forecasts in the data folder: `homeward wind fetch` downloads a GFS subset.
+    #[command(subcommand)]
+    Wind(wind_cmd::WindCommand),
     /// Plan every launch time of a window on a GFS forecast: go/no-go, margin and miss by hour.
     Window(window_cmd::WindowArgs),
     /// Copy the flight store to a new file, consistently, while the server keeps running.
@@ -30,5 +34,6 @@ pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
         ToolCommand::Import(a) => import_cmd::run(a),
         ToolCommand::Backup(a) => backup_cmd::run(a),
         ToolCommand::Window(a) => window_cmd::run(a),
+        ToolCommand::Wind(c) => wind_cmd::run(c),
     }
 }

@@ -54,4 +54,20 @@ pub struct ConsoleConfig {
     pub offline_tiles: bool,
     /// Attribution text for the configured tiles.
     pub tile_attribution: Option<String>,
+    /// The forecast the server plans with, when it has one.
+    #[serde(default)]
+    pub forecast: Option<ForecastInfo>,
+}
+
+/// Which GFS run the server uses and the times it covers.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ForecastInfo {
+    /// Model run (reference) time, ISO 8601 UTC.
+    pub run: String,
+    /// First and last valid time, Unix ms.
+    pub valid_from_ms: i64,
+    pub valid_to_ms: i64,
+    /// Where it was read: the `--wind` file or the fetched run's folder.
+    pub source: String,
 }
