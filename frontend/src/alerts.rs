@@ -78,6 +78,12 @@ pub fn stage_alerts(before: Option<Stage>, now: Stage) -> Vec<AlertKind> {
         .collect()
 }
 
+/// Whether an event changes how a flight ended (its target, landing and miss in the
+/// flights list): a phase change to LANDED, or a mission upload's result.
+pub fn changes_outcome(e: &homeward_wire::FlightEvent) -> bool {
+    e.kind == "mission_result" || (e.kind == "phase" && e.message.ends_with("LANDED"))
+}
+
 /// Whether (lat, lon) lies inside the ring of (lat, lon) vertices (even-odd rule; the
 /// reachable regions are small enough to treat degrees as plane coordinates).
 pub fn ring_contains(ring: &[(f64, f64)], lat: f64, lon: f64) -> bool {
@@ -133,6 +139,24 @@ mod tests {
             stage_alerts(Some(3), 1).is_empty(),
             "a replay going back is silent"
         );
+    }
+
+    #[test]
+    fn landing_and_an_upload_change_the_flights_outcome_other_events_do_not() {
+        let e = |kind: &str, message: &str| homeward_wire::FlightEvent {
+            id: 1,
+            flight_id: 1,
+            time_ms: 0,
+            kind: kind.into(),
+            message: message.into(),
+        };
+        assert!(changes_outcome(&e("phase", "FINAL → LANDED")));
+        assert!(changes_outcome(&e("mission_result", "5 waypoints ...")));
+        assert!(!changes_outcome(&e("phase", "CONTROL → FINAL")));
+        assert!(!changes_outcome(&e(
+            "vehicle",
+            "PHASE LANDED: no vertical motion"
+        )));
     }
 
     #[test]

@@ -315,7 +315,18 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
             }
         }
         LiveMessage::Link { health } => dispatch.dispatch(Action::Link(health)),
-        LiveMessage::Event { event } => dispatch.dispatch(Action::Event(event)),
+        LiveMessage::Event { event } => {
+            // The flights list carries each flight's target, landing and miss: fetch it anew.
+            if crate::alerts::changes_outcome(&event) {
+                let d = dispatch.clone();
+                wasm_bindgen_futures::spawn_local(async move {
+                    if let Ok(f) = api::flights().await {
+                        d.dispatch(Action::Flights(f));
+                    }
+                });
+            }
+            dispatch.dispatch(Action::Event(event))
+        }
         LiveMessage::Job { job } => {
             if job.kind == JobKind::Montecarlo && job.state == JobState::Done {
                 if let (Some(r), Some(m)) = (&job.result, shared.borrow().map.as_ref()) {

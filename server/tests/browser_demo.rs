@@ -62,3 +62,36 @@ async fn the_demo_flight_moves_on_the_console_map() {
     );
     browser.close().await;
 }
+
+/// The untouched demo, as a new user sees it: the server plans and uploads the flight, it
+/// lands, and the flights list says how far from the target.
+#[tokio::test(flavor = "multi_thread")]
+async fn the_untouched_demo_lands_and_the_console_shows_its_miss() {
+    let dir = tempfile::tempdir().unwrap();
+    // 300× real time (50× on the pad): landed in about 25 s.
+    let server = Server::start(dir.path(), &["--demo-speed", "300"]);
+    let browser = Browser::start().await;
+    browser.client.goto(&server.base).await.unwrap();
+    let miss = wait_for(
+        Duration::from_secs(90),
+        "the demo's miss in the flights list",
+        || async {
+            let v = browser
+                .js("const m = document.querySelector('.flight .miss'); \
+                     return m ? {miss: +m.dataset.missM, text: m.textContent} : null;")
+                .await;
+            (!v.is_null()).then_some(v)
+        },
+    )
+    .await;
+    let shot = browser.screenshot("console-demo-landed.png").await;
+    println!("demo: console shows {miss}, screenshot {}", shot.display());
+    let m = miss["miss"].as_f64().unwrap();
+    // The bound of demo_flight.rs (the thesis spiral's drift in a wind 1 m/s off the forecast).
+    assert!(m < 400.0, "{miss}");
+    assert!(
+        miss["text"].as_str().unwrap().contains("from the target"),
+        "{miss}"
+    );
+    browser.close().await;
+}

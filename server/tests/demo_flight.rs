@@ -73,8 +73,23 @@ async fn with_no_device_the_demo_flight_goes_from_prelaunch_to_landed() {
         .await
         .unwrap();
     let miss = f.miss_m.expect("a landing and a target");
+    // The tracker's last fix is where the payload lies (the demo writes every fix to it).
+    let t: Track = reqwest::get(server.url(&format!("/api/flights/{id}/track?source=tracker")))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let last = t.fixes.last().unwrap();
+    let target = f.target.unwrap();
+    let tracker_miss = homeward_planner::geo::ground_distance_m(
+        last.lat_deg,
+        last.lon_deg,
+        target.lat_deg,
+        target.lon_deg,
+    );
     println!(
-        "demo: landed {miss:.1} m from the target {:?} at {:?}",
+        "demo: landed {miss:.1} m from the target (tracker's last fix {tracker_miss:.1} m) {:?} at {:?}",
         f.target, f.landing
     );
     // Flown in a wind 1 m/s off the forecast, ending with the thesis spiral from 304.8 m,
