@@ -24,3 +24,4 @@ pub mod signing;
 pub mod store;
 pub mod vehicle;
 pub mod wind;
+pub mod window;

@@ -1,41 +1,19 @@
 //! `homeward window` on the real GFS 0.5° forecast in shared/data (Florida, 2017-04-25/26,
 //! four forecast hours): every launch time planned through the time-varying field.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn shared_data(relative: &str) -> PathBuf {
-    std::env::var_os("HOMEWARD_SHARED_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"))
-        .join(relative)
-}
-
-/// The example scenario moved to central Florida, on the GFS file, with a team-sized
-/// uncertainty set (the thesis's ±10 mile release error would leave no robust region).
+/// The Florida scenario on the GFS file, written where the CLI can read it.
 fn scenario(dir: &Path) -> PathBuf {
-    let example = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/scenarios/example.toml"),
-    )
-    .unwrap();
-    let head = &example[..example
-        .find("[wind]")
-        .expect("the example has a [wind] table")];
-    let moved = head
-        .replace("lat_deg = 39.6082", "lat_deg = 28.60")
-        .replace("lon_deg = -104.0414", "lon_deg = -82.40")
-        .replace("alt_m = 1592.0", "alt_m = 20.0")
-        .replace("lat_deg = 39.5450", "lat_deg = 28.66")
-        .replace("lon_deg = -103.1630", "lon_deg = -81.70")
-        .replace("alt_m = 1500.0", "alt_m = 10.0");
-    let grib = shared_data("grib/gfs_0p50_2017_daytona_4times.grib2");
     let text = format!(
-        "{moved}[wind]\nsource = \"file\"\nformat = \"gfs\"\npath = {:?}\n\n\
-         [uncertainty]\nwind_speed_mps = 1.0\nwind_direction_deg = 5.0\nstart_m = 500.0\n\
-         airspeed_shortfall_mps = 0.5\nmargin_m = 100.0\n",
-        grib.to_string_lossy()
+        "{}[wind]\nsource = \"file\"\nformat = \"gfs\"\npath = {:?}\n",
+        support::florida_scenario_without_wind(),
+        support::florida_gfs().to_string_lossy()
     );
     let path = dir.join("florida.toml");
     std::fs::write(&path, text).unwrap();

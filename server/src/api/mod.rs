@@ -21,6 +21,7 @@ pub mod state;
 mod system;
 mod tawhiri;
 mod tiles;
+mod window;
 
 use std::sync::Arc;
 
@@ -46,6 +47,7 @@ fn api(token: Token) -> OpenApiRouter<AppState> {
         plan::writes(),
         replay::writes(),
         system::writes(),
+        window::writes(),
     ]
     .into_iter()
     .fold(OpenApiRouter::new(), OpenApiRouter::merge)

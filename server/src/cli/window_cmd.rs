@@ -8,11 +8,11 @@ use std::str::FromStr;
 
 use anyhow::{bail, Context};
 use clap::Args;
-use homeward_planner::predict::State;
 use homeward_planner::scenario::{parse_launch_time, Scenario, WindFormat};
 use homeward_planner::wind::gfs::GfsWind;
 use homeward_planner::window::{launch_times, plan_window, WindowEntry};
-use serde_json::json;
+
+use crate::window::{check_launches, coverage, entry_json, iso};
 
 #[derive(Debug, Args)]
 pub struct WindowArgs {
@@ -52,17 +52,7 @@ pub fn run(a: WindowArgs) -> anyhow::Result<()> {
         bail!("--to {} is before --from {}", a.to, a.from);
     }
     let launches = launch_times(from, to, step_s);
-    if let Some(&outside) = launches
-        .iter()
-        .find(|&&t| gfs.hours_after_run_of(t).is_err())
-    {
-        bail!(
-            "launch {} is outside the forecast {}: {}",
-            iso(outside),
-            gfs_path.display(),
-            coverage(&gfs)
-        );
-    }
+    check_launches(&gfs, &launches, &gfs_path.display().to_string()).map_err(anyhow::Error::msg)?;
     let entries = plan_window(&scenario, &gfs, gfs.run_unix_s(), &launches);
     if a.json {
         let doc: Vec<_> = entries.iter().map(entry_json).collect();
@@ -91,7 +81,7 @@ fn forecast_path(a: &WindowArgs, s: &Scenario) -> anyhow::Result<PathBuf> {
 }
 
 /// `1h`, `30m`/`30min`, `3600s` or bare seconds, as seconds.
-fn parse_step_s(text: &str) -> anyhow::Result<i64> {
+pub fn parse_step_s(text: &str) -> anyhow::Result<i64> {
     let t = text.trim();
     let split = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
     let (number, unit) = t.split_at(split);
@@ -106,49 +96,6 @@ fn parse_step_s(text: &str) -> anyhow::Result<i64> {
         _ => bail!("--step {text:?}: the unit is h, m (min) or s"),
     };
     Ok(n * per)
-}
-
-fn iso(unix_s: i64) -> String {
-    chrono::DateTime::from_timestamp(unix_s, 0)
-        .unwrap_or_default()
-        .format("%Y-%m-%dT%H:%M:%SZ")
-        .to_string()
-}
-
-/// What the forecast covers, for messages: valid times and hours after the run.
-fn coverage(g: &GfsWind) -> String {
-    let hours = g.forecast_hours();
-    let (first, last) = (hours[0], hours[hours.len() - 1]);
-    let at = |h: f64| iso(g.run_unix_s() + (h * 3600.0).round() as i64);
-    let list: Vec<String> = hours.iter().map(|h| format!("+{h:.0}")).collect();
-    format!(
-        "it covers {} to {} (run {}, hours {})",
-        at(first),
-        at(last),
-        iso(g.run_unix_s()),
-        list.join(", ")
-    )
-}
-
-fn state_json(s: &Option<State>) -> serde_json::Value {
-    s.map_or(
-        serde_json::Value::Null,
-        |s| json!({"lat_deg": s.lat_deg, "lon_deg": s.lon_deg, "alt_m": s.alt_m, "t_s": s.t_s}),
-    )
-}
-
-fn entry_json(e: &WindowEntry) -> serde_json::Value {
-    json!({
-        "launch_time": iso(e.launch_unix_s),
-        "launch_unix_s": e.launch_unix_s,
-        "reachable": e.reachable,
-        "margin_m": e.margin_m,
-        "burst": state_json(&e.burst),
-        "deployment": state_json(&e.deployment),
-        "guided_miss_m": e.guided_miss_m,
-        "nearest_reachable": e.nearest_reachable.map(|p| json!({"lat_deg": p.lat_deg, "lon_deg": p.lon_deg})),
-        "error": e.error,
-    })
 }
 
 fn print_table(s: &Scenario, entries: &[WindowEntry], coverage: &str) {

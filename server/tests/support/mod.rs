@@ -260,3 +260,30 @@ pub fn epoch(hhmmss: &str, lat_deg: f64, lon_deg: f64, alt_m: f64) -> String {
         "$GPRMC,{hhmmss},A,{lat:09.4},{ns},{lon:010.4},{ew},10.0,90.0,010624,,,A"
     ))
 }
+
+/// The example scenario moved under the GFS sample's grid (central Florida) with a
+/// team-sized uncertainty set (the thesis's ±10 mile release error leaves no robust region
+/// at these deployment heights); the caller appends its own `[wind]` table.
+pub fn florida_scenario_without_wind() -> String {
+    let example = std::fs::read_to_string(repo_root().join("planner/scenarios/example.toml"))
+        .expect("the example scenario");
+    let head = &example[..example
+        .find("[wind]")
+        .expect("the example has a [wind] table")];
+    let moved = head
+        .replace("lat_deg = 39.6082", "lat_deg = 28.60")
+        .replace("lon_deg = -104.0414", "lon_deg = -82.40")
+        .replace("alt_m = 1592.0", "alt_m = 20.0")
+        .replace("lat_deg = 39.5450", "lat_deg = 28.66")
+        .replace("lon_deg = -103.1630", "lon_deg = -81.70")
+        .replace("alt_m = 1500.0", "alt_m = 10.0");
+    format!(
+        "{moved}[uncertainty]\nwind_speed_mps = 1.0\nwind_direction_deg = 5.0\nstart_m = 500.0\n\
+         airspeed_shortfall_mps = 0.5\nmargin_m = 100.0\n\n"
+    )
+}
+
+/// The real GFS 0.5° sample: Florida, run 2017-04-24 06Z, hours +36, +39, +42, +45.
+pub fn florida_gfs() -> PathBuf {
+    shared_data().join("grib/gfs_0p50_2017_daytona_4times.grib2")
+}

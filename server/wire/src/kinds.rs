@@ -201,6 +201,8 @@ words! {
         /// A Monte Carlo ensemble of closed-loop descents.
         Montecarlo = "montecarlo",
         MissionUpload = "mission_upload",
+        /// Every launch time of a window planned on the forecast.
+        Window = "window",
     }
 }
 
@@ -317,7 +319,7 @@ mod tests {
         let e = "radio".parse::<JobKind>().unwrap_err();
         assert_eq!(
             e.to_string(),
-            "job kind \"radio\" is not one of simulate, montecarlo, mission_upload"
+            "job kind \"radio\" is not one of simulate, montecarlo, mission_upload, window"
         );
         let e = "two words".parse::<Source>().unwrap_err();
         assert!(

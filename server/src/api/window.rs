@@ -1,0 +1,128 @@
+//! `POST /api/jobs/window`: the launch window (as `homeward window`) on the server's
+//! forecast, as a cancellable job: one launch time planned at a time, progress over the
+//! live stream, the entries as the result.
+
+use std::str::FromStr;
+
+use axum::extract::State;
+use axum::http::StatusCode;
+use homeward_planner::scenario::{parse_launch_time, Scenario};
+use homeward_planner::window::{launch_times, plan_window};
+use homeward_wire::{JobKind, JobProgress, JobState};
+use serde::Deserialize;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::extract::Json;
+use super::responses::BadScenario;
+use super::state::{AppState, Wind};
+use super::ApiError;
+use crate::jobs::Jobs;
+use crate::window::{check_launches, entry_json};
+
+/// Most launch times in one window (a week at hourly steps).
+pub const MAX_LAUNCHES: usize = 24 * 7;
+
+pub fn writes() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(window))
+}
+
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+struct WindowRequest {
+    /// The scenario (its [wind] table is replaced by the server's forecast).
+    scenario_toml: String,
+    /// First launch time, RFC 3339.
+    from: String,
+    /// Last launch time, RFC 3339 (inclusive).
+    to: String,
+    /// Seconds between launch times (60..=86400).
+    #[serde(default = "default_step_s")]
+    step_s: i64,
+}
+
+fn default_step_s() -> i64 {
+    3600
+}
+
+/// Plan every launch time of a window on the server's forecast
+///
+/// The result is `{forecast, entries}`: one entry per launch time with `launch_time`,
+/// `reachable`, `margin_m`, `burst`, `deployment`, `guided_miss_m`, `nearest_reachable`.
+#[utoipa::path(post, path = "/jobs/window", tag = "planning", request_body = WindowRequest,
+    responses((status = 202, description = "Started", body = JobProgress),
+              BadScenario,
+              (status = 409, description = "No forecast loaded", body = homeward_wire::ApiError),
+              (status = 503, description = "Too many jobs running", body = homeward_wire::ApiError)))]
+async fn window(
+    State(jobs): State<Jobs>,
+    State(Wind(forecast)): State<Wind>,
+    Json(req): Json<WindowRequest>,
+) -> Result<(StatusCode, Json<JobProgress>), ApiError> {
+    let Some(ds) = forecast.current() else {
+        return Err(ApiError::conflict(
+            "no forecast is loaded: fetch one (homeward wind fetch --around LAT,LON) or start homeward with --wind FILE.grib2",
+        ));
+    };
+    let scenario = Scenario::from_str(&req.scenario_toml)
+        .map_err(|e| ApiError::bad_request(format!("scenario_toml: {e}")))?;
+    let time = |name: &str, t: &str| {
+        parse_launch_time(t).map_err(|e| ApiError::bad_request(format!("{name}: {e}")))
+    };
+    let (from, to) = (time("from", &req.from)?, time("to", &req.to)?);
+    if !(60..=86_400).contains(&req.step_s) {
+        return Err(ApiError::bad_request(format!(
+            "step_s must be 60..=86400, got {}",
+            req.step_s
+        )));
+    }
+    if to < from {
+        return Err(ApiError::bad_request("to is before from"));
+    }
+    let launches = launch_times(from, to, req.step_s);
+    if launches.len() > MAX_LAUNCHES {
+        return Err(ApiError::bad_request(format!(
+            "{} launch times; at most {MAX_LAUNCHES} in one window",
+            launches.len()
+        )));
+    }
+    check_launches(&ds.gfs, &launches, &ds.source).map_err(ApiError::bad_request)?;
+    let job = jobs.start(JobKind::Window)?;
+    let first = jobs
+        .get(job.id)
+        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
+    tokio::task::spawn_blocking(move || {
+        let n = launches.len();
+        let mut entries = Vec::with_capacity(n);
+        for (k, &t) in launches.iter().enumerate() {
+            if job.cancelled() {
+                job.report(JobState::Cancelled, 0.0, "cancelled".into(), None);
+                return;
+            }
+            entries.extend(plan_window(
+                &scenario,
+                ds.gfs.as_ref(),
+                ds.gfs.run_unix_s(),
+                &[t],
+            ));
+            job.report(
+                JobState::Running,
+                (k + 1) as f64 / n as f64,
+                format!("{} of {n} launch times", k + 1),
+                None,
+            );
+        }
+        let go = entries.iter().filter(|e| e.reachable).count();
+        let result = serde_json::json!({
+            "forecast": ds.info(),
+            "entries": entries.iter().map(entry_json).collect::<Vec<_>>(),
+        });
+        job.report(
+            JobState::Done,
+            1.0,
+            format!("{go} of {n} launch times reach the target"),
+            Some(result),
+        );
+    });
+    Ok((StatusCode::ACCEPTED, Json(first)))
+}
