@@ -232,6 +232,7 @@ pub fn mission_request(view: &PlanView) -> Option<MissionRequest> {
         waypoints: route.to_vec(),
         target: Some(*target),
         params: view.params.clone(),
+        release_alt_m: view.burst.map(|b| b.2),
     })
     .filter(|r| !r.waypoints.is_empty())
 }

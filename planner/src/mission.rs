@@ -79,6 +79,8 @@ pub struct VehiclePlan {
     pub target: GeoPoint,
     /// Firmware parameters by their MAVLink names (`homeward_firmware::params::DEFS`).
     pub params: Vec<(&'static str, f64)>,
+    /// The release the plan assumes (burst, or the cut-down below it), m.
+    pub release_alt_m: f64,
 }
 
 impl Plan {
@@ -100,6 +102,7 @@ impl Plan {
             waypoints: self.waypoints.mission(),
             target: self.target,
             params,
+            release_alt_m: self.prediction.burst_alt_m,
         }
     }
 }

@@ -128,6 +128,7 @@ pub fn request_for(plan: &homeward_planner::mission::VehiclePlan) -> UploadReque
                 value,
             })
             .collect(),
+        release_alt_m: Some(plan.release_alt_m),
     }
 }
 
@@ -138,19 +139,28 @@ pub struct PlanReadBack {
     pub params: Vec<ParamReadBack>,
     pub target: Option<Waypoint>,
     pub mission: Vec<Waypoint>,
+    /// The vehicle's CUT_ALT_M when it is below the plan's release: it would let go early.
+    pub early_cut_m: Option<(f64, f64)>,
 }
 
 impl PlanReadBack {
     /// The parameters whose read-back differs from what was sent, one phrase each.
     pub fn differences(&self) -> Vec<String> {
-        self.params
+        let mut out: Vec<String> = self
+            .params
             .iter()
             .filter(|p| !p.matches)
             .map(|p| match p.read_back {
                 Some(v) => format!("{} sent {}, read back {v}", p.name, p.sent),
                 None => format!("{} sent {}, not read back", p.name, p.sent),
             })
-            .collect()
+            .collect();
+        if let Some((cut, release)) = self.early_cut_m {
+            out.push(format!(
+                "the vehicle cuts down at {cut:.0} m (CUT_ALT_M), below the plan's release at {release:.0} m"
+            ));
+        }
+        out
     }
 }
 
@@ -375,6 +385,15 @@ impl<'a> MissionClient<'a> {
         for p in &req.params {
             params.push(self.set_param(p).await?);
         }
+        // The vehicle releases at its CUT_ALT_M whatever the plan says: one below the
+        // plan's release would make the flight another than the one planned.
+        let mut early_cut_m = None;
+        if let Some(release) = req.release_alt_m {
+            let cut = f64::from(self.read_param(Param::CutAltM.def().name).await?);
+            if cut < release - 1.0 {
+                early_cut_m = Some((cut, release));
+            }
+        }
         if let Some(t) = &req.target {
             self.set_home(t).await?;
         }
@@ -385,7 +404,25 @@ impl<'a> MissionClient<'a> {
             params,
             target: req.target,
             mission,
+            early_cut_m,
         })
+    }
+
+    /// PARAM_REQUEST_READ by name: the value the vehicle holds.
+    pub async fn read_param(&mut self, name: &str) -> Result<f32, MissionError> {
+        let id = param_id(name);
+        let read = ParamRequestRead {
+            param_index: -1,
+            target_system: SYSTEM_ID,
+            target_component: VEHICLE_COMPONENT_ID,
+            param_id: id,
+        };
+        self.exchange(&read, &format!("PARAM_REQUEST_READ {name}"), move |f| {
+            f.decode::<ParamValue>()
+                .filter(|v| v.param_id == id)
+                .map(|v| v.param_value)
+        })
+        .await
     }
 
     /// PARAM_SET (answered by the vehicle's PARAM_VALUE echo, resent until it comes), then
@@ -407,15 +444,7 @@ impl<'a> MissionClient<'a> {
         };
         self.exchange(&set, &format!("PARAM_SET {}", s.name), value_of)
             .await?;
-        let read = ParamRequestRead {
-            param_index: -1,
-            target_system: SYSTEM_ID,
-            target_component: VEHICLE_COMPONENT_ID,
-            param_id: id,
-        };
-        let back = self
-            .exchange(&read, &format!("PARAM_REQUEST_READ {}", s.name), value_of)
-            .await?;
+        let back = self.read_param(&s.name).await?;
         Ok(ParamReadBack {
             name: s.name.clone(),
             sent: s.value,
@@ -637,6 +666,7 @@ mod tests {
                 name: name.into(),
                 value,
             }],
+            release_alt_m: None,
         };
         assert_eq!(validate_request(&req("DEPLOY_ALT_M", 4000.0)), Ok(()));
         assert_eq!(
@@ -684,10 +714,14 @@ mod tests {
             ],
             target: None,
             mission: Vec::new(),
+            early_cut_m: Some((12_000.0, 28_000.0)),
         };
         assert_eq!(
             back.differences(),
-            ["DEPLOY_ALT_M sent 4000, read back 15240"]
+            [
+                "DEPLOY_ALT_M sent 4000, read back 15240",
+                "the vehicle cuts down at 12000 m (CUT_ALT_M), below the plan's release at 28000 m"
+            ]
         );
     }
 }

@@ -121,6 +121,7 @@ async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_land
         }],
         target: Some(target),
         params: Vec::new(),
+        release_alt_m: None,
     };
     let resp = reqwest::Client::new()
         .post(server.url(&format!("/api/flights/{id}/mission")))

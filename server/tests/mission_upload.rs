@@ -379,3 +379,35 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
         Some(miss)
     );
 }
+
+/// The flight: the vehicle's bench cut-down (12 km) under a plan that releases at
+/// the burst (28 km). The upload says so instead of letting the flight be another one.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_vehicle_cutting_down_below_the_plans_release_fails_the_upload_naming_both() {
+    let (_dir, _tracker, vehicle, server) = lossy_server(0.0, 5);
+    vehicle
+        .vehicle
+        .lock()
+        .unwrap()
+        .set_param(Param::CutAltM, 12_000.0)
+        .unwrap();
+    let id = flight_with_autopilot(&server).await;
+    let (_, req) = example_plan();
+    assert_eq!(req.release_alt_m, Some(28_000.0));
+    let resp = reqwest::Client::new()
+        .post(server.url(&format!("/api/flights/{id}/mission")))
+        .bearer_auth(server.token())
+        .json(&req)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 502);
+    let err: ApiError = resp.json().await.unwrap();
+    assert!(
+        err.message.contains(
+            "the vehicle cuts down at 12000 m (CUT_ALT_M), below the plan's release at 28000 m"
+        ),
+        "{}",
+        err.message
+    );
+}

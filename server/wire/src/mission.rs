@@ -30,6 +30,10 @@ pub struct MissionRequest {
     /// Firmware parameters the plan depends on, by their MAVLink names.
     #[serde(default)]
     pub params: Vec<ParamSetting>,
+    /// Where the plan has the payload released (burst or cut-down), m: the upload checks the
+    /// vehicle's CUT_ALT_M is not below it.
+    #[serde(default)]
+    pub release_alt_m: Option<f64>,
 }
 
 /// One firmware parameter by its MAVLink name (`DEPLOY_ALT_M`, `CAPTURE_M`, …).
