@@ -111,6 +111,34 @@ pub fn leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
     }
 }
 
+/// North and east metres of `p` from `origin` on a flat Earth about it, `cos_lat` being the
+/// cosine of the origin's latitude.
+pub fn local_ne_m(origin: &GeoPoint, p: &GeoPoint, cos_lat: f32) -> (f32, f32) {
+    const M_PER_E7: f32 = E7_TO_RAD * EARTH_RADIUS_M;
+    let dn = p.lat_deg_e7.wrapping_sub(origin.lat_deg_e7) as f32 * M_PER_E7;
+    let de = dlon_e7(origin, p) as f32 * (M_PER_E7 * cos_lat);
+    (dn, de)
+}
+
+/// Bearing and distance `from` → `to` on the flat Earth at their mean latitude: within 0.1 %
+/// of the great circle (`leg`) out to 50 km, the bearing the mean of the great circle's along
+/// the leg (its initial bearing differs by half the meridians' convergence, 0.2° for 50 km
+/// east–west at 40°), for one sine/cosine, an arctangent and a square root where `leg` takes
+/// four sine/cosines more: 1.2 KB of AVR flash and a quarter of the guidance step.
+pub fn flat_leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
+    let mid_e7 = to.lat_deg_e7 / 2 + from.lat_deg_e7 / 2;
+    let cos_mid = sin_cos(mid_e7 as f32 * E7_TO_RAD).1;
+    let (n, e) = local_ne_m(to, from, cos_mid);
+    let mut bearing_deg = atan2(-e, -n).to_degrees();
+    if bearing_deg < 0.0 {
+        bearing_deg += 360.0;
+    }
+    Leg {
+        bearing_deg,
+        distance_m: sqrt(n * n + e * e),
+    }
+}
+
 /// Wraps an angle into (−180°, 180°]: the turn that reaches it the short way (negative = left).
 pub fn wrap_180(deg: f32) -> f32 {
     if !deg.is_finite() {
@@ -134,6 +162,31 @@ mod tests {
 
     fn close(got: f32, want: f64, tol: f64) -> bool {
         (got as f64 - want).abs() <= tol
+    }
+
+    #[test]
+    fn the_flat_leg_agrees_with_the_great_circle_out_to_50_km_but_for_meridian_convergence() {
+        let from = GeoPoint::from_deg(40.0, -88.0);
+        for k in 0..16 {
+            let b = (k as f64 * 22.5).to_radians();
+            for d_m in [50.0, 1_000.0, 10_000.0, 50_000.0] {
+                let to = GeoPoint::from_deg(
+                    40.0 + d_m * b.cos() / M_PER_DEG,
+                    -88.0 + d_m * b.sin() / (M_PER_DEG * 40f64.to_radians().cos()),
+                );
+                let (g, f) = (leg(&from, &to), flat_leg(&from, &to));
+                // Half the meridians' convergence: Δλ·sin φ / 2.
+                let dlon_rad = d_m * b.sin() / (EARTH_RADIUS_M as f64 * 40f64.to_radians().cos());
+                let half_convergence =
+                    0.5 * (dlon_rad * 40f64.to_radians().sin()).to_degrees().abs();
+                let db = wrap_180(g.bearing_deg - f.bearing_deg).abs() as f64;
+                assert!(db < half_convergence + 0.01, "{g:?} {f:?}");
+                assert!(
+                    (g.distance_m / f.distance_m - 1.0).abs() < 1e-3,
+                    "{g:?} {f:?}"
+                );
+            }
+        }
     }
 
     #[test]

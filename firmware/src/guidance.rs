@@ -7,7 +7,7 @@
 //! (negative → turn left, thesis §4.2).
 
 use crate::air::AirData;
-use crate::geo::{leg, wrap_180, GeoPoint};
+use crate::geo::{flat_leg, wrap_180, GeoPoint};
 use crate::mathf::sin_cos;
 use crate::params::{Param, Params};
 
@@ -62,7 +62,7 @@ pub struct GuidanceOutputs {
     pub waypoint_index: u16,
     /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
-    /// Great-circle initial bearing to the active waypoint, [0, 360).
+    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`).
     pub bearing_deg: f32,
     pub distance_m: f32,
     /// bearing − course in (−180, 180] (0 while the course is meaningless: ground speed < MIN_GS).
@@ -86,7 +86,7 @@ pub struct Nav {
     pub waypoint_index: u16,
     /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
-    /// Great-circle initial bearing to the active waypoint, [0, 360).
+    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`).
     pub bearing_deg: f32,
     pub distance_m: f32,
     /// The active waypoint is the last one (the target).
@@ -169,14 +169,14 @@ impl Guidance {
         }
         let mut reached = None;
         // Waypoints passed by altitude need no geometry: skip them before computing a leg, so
-        // a step costs one great-circle leg plus one per waypoint captured on this fix.
+        // a step costs one leg plus one per waypoint captured on this fix.
         let l = loop {
             if self.active < last && alt_m < route[self.active as usize].alt_m {
                 reached = Some(self.active);
                 self.active += 1;
                 continue;
             }
-            let l = leg(pos, &route[self.active as usize].pos);
+            let l = flat_leg(pos, &route[self.active as usize].pos);
             if self.active < last && l.distance_m <= capture_m {
                 reached = Some(self.active);
                 self.active += 1;
