@@ -43,6 +43,17 @@ async fn flight_with_autopilot(server: &Server) -> i64 {
     }
 }
 
+/// `POST /api/flights/{id}/mission` with the token.
+async fn upload(server: &Server, id: i64, body: &impl serde::Serialize) -> reqwest::Response {
+    reqwest::Client::new()
+        .post(server.url(&format!("/api/flights/{id}/mission")))
+        .bearer_auth(server.token())
+        .json(body)
+        .send()
+        .await
+        .unwrap()
+}
+
 /// A server with a tracker and, at 57600 baud, the autopilot behind a relay dropping
 /// `share` of the frames (seeded).
 fn lossy_server(share: f64, seed: u64) -> (tempfile::TempDir, FakeSerial, LossyVehicle, Server) {
@@ -150,13 +161,7 @@ async fn an_invalid_waypoint_is_refused_naming_it_and_nothing_is_sent() {
     let id = flight_with_autopilot(&server).await;
     let mut wps = mission();
     wps[2].lon_deg = 200.0;
-    let resp = reqwest::Client::new()
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&serde_json::json!({ "waypoints": wps }))
-        .send()
-        .await
-        .unwrap();
+    let resp = upload(&server, id, &serde_json::json!({ "waypoints": wps })).await;
     assert_eq!(resp.status(), 400);
     let err: ApiError = resp.json().await.unwrap();
     assert_eq!(err.message, "waypoint 2: lon_deg 200 is outside -180..180");
@@ -176,15 +181,8 @@ async fn upload_is_refused_while_the_autopilot_link_is_silent() {
     drop(tracker);
     // A tracker fix creates the flight; the autopilot never says anything.
     gps.write(support::epoch("120000", 39.6, -104.0, 1600.0).as_bytes());
-    let http = reqwest::Client::new();
     let id = server.wait_for_flight().await;
-    let resp = http
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&serde_json::json!({ "waypoints": mission() }))
-        .send()
-        .await
-        .unwrap();
+    let resp = upload(&server, id, &serde_json::json!({ "waypoints": mission() })).await;
     assert_eq!(resp.status(), 409);
     let err: ApiError = resp.json().await.unwrap();
     assert!(
@@ -230,13 +228,7 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
     let id = flight_with_autopilot(&server).await;
     let (plan, req) = example_plan();
     let started = std::time::Instant::now();
-    let resp = reqwest::Client::new()
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&req)
-        .send()
-        .await
-        .unwrap();
+    let resp = upload(&server, id, &req).await;
     let status = resp.status();
     let text = resp.text().await.unwrap();
     assert_eq!(status, 200, "{text}");
@@ -394,13 +386,7 @@ async fn a_vehicle_cutting_down_below_the_plans_release_fails_the_upload_naming_
     let id = flight_with_autopilot(&server).await;
     let (_, req) = example_plan();
     assert_eq!(req.release_alt_m, Some(28_000.0));
-    let resp = reqwest::Client::new()
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&req)
-        .send()
-        .await
-        .unwrap();
+    let resp = upload(&server, id, &req).await;
     assert_eq!(resp.status(), 502);
     let err: ApiError = resp.json().await.unwrap();
     assert!(
