@@ -3,8 +3,8 @@
 
 use gloo_net::http::{Request, Response};
 use homeward_wire::{
-    ApiError, ConsoleConfig, Flight, FlightEvent, ImportSummary, MissionRequest, MissionResult,
-    PlanRequest, ReplayControl, ReplayState, Source, Track,
+    ApiError, ConsoleConfig, Flight, FlightEvent, ImportSummary, JobProgress, MissionRequest,
+    MissionResult, PlanRequest, ReplayControl, ReplayState, Source, Track, WindowRequest,
 };
 use serde::de::DeserializeOwned;
 
@@ -59,6 +59,16 @@ async fn post<B: serde::Serialize, T: DeserializeOwned>(
         .json(body)
         .map_err(net)?;
     decode(req.send().await.map_err(net)?).await
+}
+
+/// Starts the launch-window job on the server's forecast.
+pub async fn window(request: &WindowRequest, token: &str) -> Result<JobProgress, ApiFailure> {
+    post("/api/jobs/window", request, token).await
+}
+
+/// A job's progress (and result once done).
+pub async fn job(id: i64) -> Result<JobProgress, ApiFailure> {
+    get(&format!("/api/jobs/{id}")).await
 }
 
 pub async fn config() -> Result<ConsoleConfig, ApiFailure> {

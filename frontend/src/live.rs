@@ -40,7 +40,8 @@ pub async fn run(on_open: impl Fn(), on_close: impl Fn(), on_message: impl Fn(Li
     }
 }
 
-async fn gloo_timers_sleep(ms: u32) {
+/// Waits `ms` milliseconds (a browser timeout as a future).
+pub async fn gloo_timers_sleep(ms: u32) {
     let promise = js_sys::Promise::new(&mut |resolve, _| {
         if let Some(w) = web_sys::window() {
             let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms as i32);

@@ -152,3 +152,62 @@ pub fn import_flight(
         }
     });
 }
+
+/// Plans every launch hour from the console's launch time on the server's forecast, with
+/// the console's scenario; the answer comes back as the job's live progress.
+pub fn plan_window(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let scenario_toml = match ui.inputs.scenario_toml() {
+        Ok(t) => t,
+        Err(e) => {
+            dispatch.dispatch(Action::WindowFailed(format!(
+                "cannot write the scenario: {e}"
+            )));
+            return;
+        }
+    };
+    let iso = |ms: i64| -> String {
+        js_sys::Date::new(&(ms as f64).into())
+            .to_iso_string()
+            .into()
+    };
+    let from_ms = ui.inputs.launch_time_ms;
+    let request = homeward_wire::WindowRequest {
+        scenario_toml,
+        from: iso(from_ms),
+        to: iso(from_ms + (i64::from(ui.window.hours) - 1) * 3_600_000),
+        step_s: 3600,
+    };
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        match api::window(&request, &token).await {
+            Ok(job) => {
+                dispatch.dispatch(Action::WindowStarted(job.job_id));
+                // Read the job until it ends: its answer does not depend on the live stream.
+                loop {
+                    crate::live::gloo_timers_sleep(300).await;
+                    match api::job(job.job_id).await {
+                        Ok(p) => {
+                            let done = p.state.is_finished();
+                            dispatch.dispatch(Action::WindowProgress(p));
+                            if done {
+                                break;
+                            }
+                        }
+                        Err(e) => {
+                            let m = failed(e, &dispatch);
+                            dispatch.dispatch(Action::WindowFailed(format!("window: {m}")));
+                            break;
+                        }
+                    }
+                }
+            }
+            Err(e) => {
+                let m = failed(e, &dispatch);
+                dispatch.dispatch(Action::WindowFailed(format!("window: {m}")));
+            }
+        }
+    });
+}

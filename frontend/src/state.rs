@@ -140,6 +140,20 @@ pub struct Ui {
     pub monte_carlo: Option<Result<(usize, f64, String), String>>,
     /// The last comparison with the server's plan.
     pub server_check: Option<Result<crate::server_check::ServerCheck, String>>,
+    /// The launch window planned on the server's forecast.
+    pub window: LaunchWindow,
+}
+
+/// The launch-window job and its answer.
+#[derive(Clone, PartialEq, Default)]
+pub struct LaunchWindow {
+    pub job_id: Option<i64>,
+    pub running: bool,
+    pub progress: f64,
+    pub message: String,
+    pub result: Option<homeward_wire::WindowResult>,
+    /// Launch hours asked for, from the launch time on.
+    pub hours: u32,
 }
 
 /// A flight counts as live while fixes arrived within this long, ms.
@@ -286,6 +300,10 @@ impl Default for Ui {
             stale_links: Vec::new(),
             monte_carlo: None,
             server_check: None,
+            window: LaunchWindow {
+                hours: 24,
+                ..LaunchWindow::default()
+            },
         }
     }
 }
@@ -330,6 +348,12 @@ pub enum Action {
     /// A failure for the status line (red).
     Error(String),
     Tick(i64),
+    /// A launch-window job started on the server.
+    WindowStarted(i64),
+    WindowHours(u32),
+    /// The window job as last read from the server.
+    WindowProgress(JobProgress),
+    WindowFailed(String),
     Tab(Tab),
     Sheet(bool),
     Dark(bool),
@@ -570,6 +594,30 @@ impl Reducible for Ui {
             Action::Beeped => s.beeps += 1,
             Action::MonteCarlo(r) => s.monte_carlo = Some(r),
             Action::ServerCheck(r) => s.server_check = Some(r),
+            Action::WindowStarted(id) => {
+                s.window = LaunchWindow {
+                    job_id: Some(id),
+                    running: true,
+                    message: "planning the window…".into(),
+                    hours: s.window.hours,
+                    ..LaunchWindow::default()
+                };
+            }
+            Action::WindowHours(h) => s.window.hours = h.clamp(1, 168),
+            Action::WindowProgress(j) => {
+                if s.window.job_id == Some(j.job_id) {
+                    s.window.running = !j.state.is_finished();
+                    s.window.progress = j.progress;
+                    if let Some(r) = j.result.and_then(|r| serde_json::from_value(r).ok()) {
+                        s.window.result = Some(r);
+                    }
+                    s.window.message = j.message;
+                }
+            }
+            Action::WindowFailed(m) => {
+                s.window.running = false;
+                s.window.message = m;
+            }
         }
         Rc::new(s)
     }
@@ -700,6 +748,45 @@ mod tests {
             }),
         );
         assert_eq!(ui.upload.progress, 0.5);
+    }
+
+    #[test]
+    fn the_window_takes_only_its_own_jobs_answer() {
+        let progress = |job_id, state, result: Option<serde_json::Value>| JobProgress {
+            job_id,
+            kind: JobKind::Window,
+            state,
+            progress: 1.0,
+            message: "1 of 1 launch times reach the target".into(),
+            result,
+        };
+        let result = serde_json::json!({
+            "forecast": {"run": "2017-04-24T06:00:00Z", "valid_from_ms": 0, "valid_to_ms": 0, "source": "x"},
+            "entries": [{"launch_time": "2017-04-25T18:00:00Z", "launch_unix_s": 1493143200,
+                "reachable": true, "margin_m": 2800.0, "burst": null, "deployment": null,
+                "guided_miss_m": 23.0, "nearest_reachable": null, "error": null}]
+        });
+        let ui = act(Ui::default(), Action::WindowStarted(7));
+        assert!(ui.window.running);
+        assert_eq!(ui.window.hours, 24, "the hours asked for stay");
+        // Another console's window job changes nothing here.
+        let ui = act(
+            ui,
+            Action::WindowProgress(progress(
+                8,
+                homeward_wire::JobState::Done,
+                Some(result.clone()),
+            )),
+        );
+        assert!(ui.window.running && ui.window.result.is_none());
+        let ui = act(
+            ui,
+            Action::WindowProgress(progress(7, homeward_wire::JobState::Done, Some(result))),
+        );
+        assert!(!ui.window.running);
+        let r = ui.window.result.as_ref().expect("the entries");
+        assert_eq!(r.entries.len(), 1);
+        assert!(r.entries[0].reachable);
     }
 
     fn health(link: &str, connected: bool, last_rx_ms: Option<i64>) -> LinkHealth {

@@ -4,7 +4,7 @@
 use homeward_planner::predict::State;
 use homeward_planner::wind::gfs::GfsWind;
 use homeward_planner::window::WindowEntry;
-use serde_json::json;
+use homeward_wire::{WindowLaunch, WindowPoint};
 
 pub fn iso(unix_s: i64) -> String {
     chrono::DateTime::from_timestamp(unix_s, 0)
@@ -42,25 +42,31 @@ pub fn check_launches(g: &GfsWind, launches: &[i64], forecast_name: &str) -> Res
     }
 }
 
-fn state_json(s: &Option<State>) -> serde_json::Value {
-    s.map_or(
-        serde_json::Value::Null,
-        |s| json!({"lat_deg": s.lat_deg, "lon_deg": s.lon_deg, "alt_m": s.alt_m, "t_s": s.t_s}),
-    )
+fn point(s: &State) -> WindowPoint {
+    WindowPoint {
+        lat_deg: s.lat_deg,
+        lon_deg: s.lon_deg,
+        alt_m: s.alt_m,
+        t_s: Some(s.t_s),
+    }
 }
 
-/// One launch time: `launch_time`, `reachable`, `margin_m`, `burst`, `deployment`,
-/// `guided_miss_m`, `nearest_reachable`, `error`.
-pub fn entry_json(e: &WindowEntry) -> serde_json::Value {
-    json!({
-        "launch_time": iso(e.launch_unix_s),
-        "launch_unix_s": e.launch_unix_s,
-        "reachable": e.reachable,
-        "margin_m": e.margin_m,
-        "burst": state_json(&e.burst),
-        "deployment": state_json(&e.deployment),
-        "guided_miss_m": e.guided_miss_m,
-        "nearest_reachable": e.nearest_reachable.map(|p| json!({"lat_deg": p.lat_deg, "lon_deg": p.lon_deg})),
-        "error": e.error,
-    })
+/// One launch time as the wire carries it.
+pub fn launch(e: &WindowEntry) -> WindowLaunch {
+    WindowLaunch {
+        launch_time: iso(e.launch_unix_s),
+        launch_unix_s: e.launch_unix_s,
+        reachable: e.reachable,
+        margin_m: e.margin_m,
+        burst: e.burst.as_ref().map(point),
+        deployment: e.deployment.as_ref().map(point),
+        guided_miss_m: e.guided_miss_m,
+        nearest_reachable: e.nearest_reachable.map(|p| WindowPoint {
+            lat_deg: p.lat_deg,
+            lon_deg: p.lon_deg,
+            alt_m: p.alt_m,
+            t_s: None,
+        }),
+        error: e.error.clone(),
+    }
 }

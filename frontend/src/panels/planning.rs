@@ -10,7 +10,7 @@ use yew::prelude::*;
 
 use super::inputs::{checked, selected, SyncedInput, SyncedTextArea};
 use crate::plan_inputs::{self as plan, PlanInputs};
-use crate::requests::check_with_server;
+use crate::requests::{check_with_server, plan_window};
 use crate::state::{Action, ClickMode, Ui};
 use crate::units::{self, Quantity as Kind};
 
@@ -291,6 +291,7 @@ pub fn view(
                 {"Check with the server"}</button>
             { monte_carlo(ui) }
             { server_check(ui) }
+            { launch_window(ui, dispatch) }
             { summary(ui) }
             <fieldset><legend>{"Launch"}</legend>
                 { f("launch-lat", "Latitude", i.launch_lat_deg, Kind::Deg, |i, v| i.launch_lat_deg = v) }
@@ -331,5 +332,81 @@ pub fn view(
             </fieldset>
             { wind_source(ui, dispatch) }
         </details>
+    }
+}
+
+/// The launch window on the server's forecast: one bar per launch hour from the launch
+/// time on, coloured go / no-go, its length the margin inside (or outside) the robust
+/// landing region; a click makes that hour the console's launch time.
+fn launch_window(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
+    let w = &ui.window;
+    let on_plan = {
+        let (ui, d) = (ui.clone(), dispatch.clone());
+        Callback::from(move |_| plan_window(&ui, &d))
+    };
+    let on_hours = {
+        let d = dispatch.clone();
+        Callback::from(move |text: String| {
+            if let Ok(h) = text.trim().parse::<u32>() {
+                d.dispatch(Action::WindowHours(h));
+            }
+        })
+    };
+    let entries = w
+        .result
+        .as_ref()
+        .map(|r| r.entries.as_slice())
+        .unwrap_or_default();
+    let widest = entries
+        .iter()
+        .filter_map(|e| e.margin_m)
+        .fold(1.0_f64, |m, v| m.max(v.abs()));
+    let bars = entries.iter().map(|e| {
+        let class = if e.reachable {
+            "window-hour go"
+        } else {
+            "window-hour no-go"
+        };
+        let launch_ms = e.launch_unix_s * 1000;
+        let d = dispatch.clone();
+        let onclick = Callback::from(move |_| {
+            d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
+                i.launch_time_ms = launch_ms
+            })));
+        });
+        let margin = e.margin_m.map_or("no region".to_string(), |m| {
+            format!("{:+.1} km", m / 1000.0)
+        });
+        let width = e.margin_m.map_or(0.0, |m| 100.0 * m.abs() / widest);
+        let hour: String = e.launch_time.chars().skip(5).take(11).collect();
+        let verdict = if e.reachable { "GO" } else { "no-go" };
+        html! {
+            <li>
+                <button class={class} {onclick} data-launch-ms={launch_ms.to_string()}
+                        data-margin-m={e.margin_m.map(|m| format!("{m:.0}")).unwrap_or_default()}
+                        title={e.error.clone().unwrap_or_default()}>
+                    <span class="window-time">{ hour.replace('T', " ") }{"Z"}</span>
+                    <span class="window-verdict">{ verdict }</span>
+                    <span class="window-bar" style={format!("width: {width:.0}%")}></span>
+                    <span class="window-margin">{ margin }</span>
+                </button>
+            </li>
+        }
+    });
+    let forecast = w
+        .result
+        .as_ref()
+        .map(|r| format!(" · GFS run {}", r.forecast.run))
+        .unwrap_or_default();
+    html! {
+        <fieldset id="launch-window" data-running={w.running.to_string()} data-entries={entries.len().to_string()}>
+            <legend>{"Launch window (server forecast)"}</legend>
+            <label class="field"><span>{"Launch hours"}</span>
+                <SyncedInput id="window-hours" value={w.hours.to_string()} onchange={on_hours} />
+                <span class="unit">{"h"}</span></label>
+            <button id="plan-window" onclick={on_plan} disabled={w.running}>{"Plan the window"}</button>
+            <p id="window-status">{ &w.message }{ forecast }</p>
+            <ol id="window-list">{ for bars }</ol>
+        </fieldset>
     }
 }

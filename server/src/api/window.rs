@@ -8,8 +8,7 @@ use axum::extract::State;
 use axum::http::StatusCode;
 use homeward_planner::scenario::{parse_launch_time, Scenario};
 use homeward_planner::window::{launch_times, plan_window};
-use homeward_wire::{JobKind, JobProgress, JobState};
-use serde::Deserialize;
+use homeward_wire::{JobKind, JobProgress, JobState, WindowRequest, WindowResult};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
@@ -18,7 +17,7 @@ use super::responses::BadScenario;
 use super::state::{AppState, Wind};
 use super::ApiError;
 use crate::jobs::Jobs;
-use crate::window::{check_launches, entry_json};
+use crate::window::{check_launches, launch};
 
 /// Most launch times in one window (a week at hourly steps).
 pub const MAX_LAUNCHES: usize = 24 * 7;
@@ -27,28 +26,9 @@ pub fn writes() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(window))
 }
 
-#[derive(Debug, Deserialize, utoipa::ToSchema)]
-#[serde(deny_unknown_fields)]
-struct WindowRequest {
-    /// The scenario (its [wind] table is replaced by the server's forecast).
-    scenario_toml: String,
-    /// First launch time, RFC 3339.
-    from: String,
-    /// Last launch time, RFC 3339 (inclusive).
-    to: String,
-    /// Seconds between launch times (60..=86400).
-    #[serde(default = "default_step_s")]
-    step_s: i64,
-}
-
-fn default_step_s() -> i64 {
-    3600
-}
-
 /// Plan every launch time of a window on the server's forecast
 ///
-/// The result is `{forecast, entries}`: one entry per launch time with `launch_time`,
-/// `reachable`, `margin_m`, `burst`, `deployment`, `guided_miss_m`, `nearest_reachable`.
+/// The result is a `WindowResult`: the forecast used and one `WindowLaunch` per launch time.
 #[utoipa::path(post, path = "/jobs/window", tag = "planning", request_body = WindowRequest,
     responses((status = 202, description = "Started", body = JobProgress),
               BadScenario,
@@ -113,15 +93,15 @@ async fn window(
             );
         }
         let go = entries.iter().filter(|e| e.reachable).count();
-        let result = serde_json::json!({
-            "forecast": ds.info(),
-            "entries": entries.iter().map(entry_json).collect::<Vec<_>>(),
-        });
+        let result = WindowResult {
+            forecast: ds.info(),
+            entries: entries.iter().map(launch).collect(),
+        };
         job.report(
             JobState::Done,
             1.0,
             format!("{go} of {n} launch times reach the target"),
-            Some(result),
+            serde_json::to_value(result).ok(),
         );
     });
     Ok((StatusCode::ACCEPTED, Json(first)))

@@ -12,7 +12,7 @@ use homeward_planner::scenario::{parse_launch_time, Scenario, WindFormat};
 use homeward_planner::wind::gfs::GfsWind;
 use homeward_planner::window::{launch_times, plan_window, WindowEntry};
 
-use crate::window::{check_launches, coverage, entry_json, iso};
+use crate::window::{check_launches, coverage, iso, launch};
 
 #[derive(Debug, Args)]
 pub struct WindowArgs {
@@ -55,7 +55,7 @@ pub fn run(a: WindowArgs) -> anyhow::Result<()> {
     check_launches(&gfs, &launches, &gfs_path.display().to_string()).map_err(anyhow::Error::msg)?;
     let entries = plan_window(&scenario, &gfs, gfs.run_unix_s(), &launches);
     if a.json {
-        let doc: Vec<_> = entries.iter().map(entry_json).collect();
+        let doc: Vec<_> = entries.iter().map(launch).collect();
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_table(&scenario, &entries, &coverage(&gfs));
