@@ -34,12 +34,7 @@ async fn post(server: &Server, body: &Value) -> reqwest::Response {
 #[tokio::test(flavor = "multi_thread")]
 async fn the_window_job_plans_every_launch_hour_on_the_forecast() {
     let dir = tempfile::tempdir().unwrap();
-    let tracker = FakeSerial::new();
-    let gfs = support::florida_gfs();
-    let server = Server::start(
-        dir.path(),
-        &["--tracker", &tracker.path, "--wind", gfs.to_str().unwrap()],
-    );
+    let (server, _tracker) = Server::start_with_florida_forecast(dir.path());
 
     let r = post(
         &server,
@@ -48,16 +43,10 @@ async fn the_window_job_plans_every_launch_hour_on_the_forecast() {
     .await;
     assert_eq!(r.status(), 202);
     let started: JobProgress = r.json().await.unwrap();
-    let http = reqwest::Client::new();
     let done = support::wait_for(Duration::from_secs(60), "the window job", || async {
-        let p: JobProgress = http
-            .get(server.url(&format!("/api/jobs/{}", started.job_id)))
-            .send()
-            .await
-            .ok()?
-            .json()
-            .await
-            .ok()?;
+        let p: JobProgress = server
+            .get_json(&format!("/api/jobs/{}", started.job_id))
+            .await?;
         p.state.is_finished().then_some(p)
     })
     .await;

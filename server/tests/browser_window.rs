@@ -7,17 +7,12 @@ mod support;
 use std::time::Duration;
 
 use support::browser::Browser;
-use support::{wait_until, FakeSerial, Server};
+use support::{wait_until, Server};
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_window_panel_plans_the_hours_and_a_click_loads_one() {
     let dir = tempfile::tempdir().unwrap();
-    let tracker = FakeSerial::new();
-    let gfs = support::florida_gfs();
-    let server = Server::start(
-        dir.path(),
-        &["--tracker", &tracker.path, "--wind", gfs.to_str().unwrap()],
-    );
+    let (server, _tracker) = Server::start_with_florida_forecast(dir.path());
     let browser = Browser::start().await;
     browser.client.goto(&server.base).await.unwrap();
     wait_until(

@@ -20,6 +20,20 @@ fn scenario(dir: &Path) -> PathBuf {
     path
 }
 
+/// `homeward window SCENARIO --from FROM --to TO EXTRA…`.
+fn window(scenario: &Path, from: &str, to: &str, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "window",
+        scenario.to_str().unwrap(),
+        "--from",
+        from,
+        "--to",
+        to,
+    ];
+    args.extend_from_slice(extra);
+    homeward(&args)
+}
+
 fn homeward(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_homeward"))
         .args(args)
@@ -31,17 +45,12 @@ fn homeward(args: &[&str]) -> Output {
 fn every_launch_hour_is_planned_on_its_own_forecast_time() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path());
-    let out = homeward(&[
-        "window",
-        s.to_str().unwrap(),
-        "--from",
+    let out = window(
+        &s,
         "2017-04-25T18:00:00Z",
-        "--to",
         "2017-04-26T03:00:00Z",
-        "--step",
-        "1h",
-        "--json",
-    ]);
+        &["--step", "1h", "--json"],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -89,14 +98,7 @@ fn every_launch_hour_is_planned_on_its_own_forecast_time() {
 fn a_window_outside_the_forecast_names_the_hours_it_has() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path());
-    let out = homeward(&[
-        "window",
-        s.to_str().unwrap(),
-        "--from",
-        "2017-04-26T00:00:00Z",
-        "--to",
-        "2017-04-27T00:00:00Z",
-    ]);
+    let out = window(&s, "2017-04-26T00:00:00Z", "2017-04-27T00:00:00Z", &[]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -111,14 +113,12 @@ fn a_window_outside_the_forecast_names_the_hours_it_has() {
 #[test]
 fn a_scenario_without_a_forecast_is_told_what_to_give() {
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/scenarios/example.toml");
-    let out = homeward(&[
-        "window",
-        example.to_str().unwrap(),
-        "--from",
+    let out = window(
+        &example,
         "2017-04-26T00:00:00Z",
-        "--to",
         "2017-04-26T03:00:00Z",
-    ]);
+        &[],
+    );
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--wind FILE.grib2"), "{err}");

@@ -159,13 +159,16 @@ fn fetch(base: &str, data_dir: &Path, extra: &[&str]) -> std::process::Output {
 }
 
 async fn config_forecast(server: &Server) -> Option<homeward_wire::ForecastInfo> {
-    let c: homeward_wire::ConsoleConfig = reqwest::get(server.url("/api/config"))
-        .await
-        .ok()?
-        .json()
-        .await
-        .ok()?;
+    let c: homeward_wire::ConsoleConfig = server.get_json("/api/config").await?;
     c.forecast
+}
+
+/// The 2017-04-24 06Z run, fetched off the test's async workers.
+async fn fetch_run(base: &str, data: &Path) -> std::process::Output {
+    let (base, data) = (base.to_string(), data.to_path_buf());
+    tokio::task::spawn_blocking(move || fetch(&base, &data, &["--run", "2017042406"]))
+        .await
+        .unwrap()
 }
 
 fn run_dir(data: &Path) -> PathBuf {
@@ -187,12 +190,7 @@ async fn a_fetch_broken_off_resumes_and_the_running_server_takes_the_run_without
 
     // The first hour's download breaks off half way: the command says so, keeps the part,
     // and no run is complete.
-    let base_c = base.clone();
-    let data_c = data.clone();
-    let first =
-        tokio::task::spawn_blocking(move || fetch(&base_c, &data_c, &["--run", "2017042406"]))
-            .await
-            .unwrap();
+    let first = fetch_run(&base, &data).await;
     assert!(!first.status.success());
     let err = String::from_utf8_lossy(&first.stderr);
     assert!(
@@ -203,12 +201,7 @@ async fn a_fetch_broken_off_resumes_and_the_running_server_takes_the_run_without
     assert!(!run_dir(&data).join("complete.json").exists());
 
     // Run again: the part is resumed with a Range request, every hour lands, the manifest last.
-    let base_c = base.clone();
-    let data_c = data.clone();
-    let second =
-        tokio::task::spawn_blocking(move || fetch(&base_c, &data_c, &["--run", "2017042406"]))
-            .await
-            .unwrap();
+    let second = fetch_run(&base, &data).await;
     assert!(
         second.status.success(),
         "{}",
@@ -252,12 +245,7 @@ async fn a_fetch_broken_off_resumes_and_the_running_server_takes_the_run_without
     );
 
     // A third fetch finds everything in place and downloads nothing.
-    let base_c = base.clone();
-    let data_c = data.clone();
-    let third =
-        tokio::task::spawn_blocking(move || fetch(&base_c, &data_c, &["--run", "2017042406"]))
-            .await
-            .unwrap();
+    let third = fetch_run(&base, &data).await;
     assert!(String::from_utf8_lossy(&third.stdout).contains("(0 downloaded, 4 already here)"));
     assert_eq!(filter.requests.load(Ordering::SeqCst), 5);
 }
@@ -267,11 +255,7 @@ async fn a_corrupt_file_is_named_and_a_partial_run_is_never_loaded() {
     let (base, _filter) = start_filter(0).await;
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
-    let base_c = base.clone();
-    let data_c = data.clone();
-    let ok = tokio::task::spawn_blocking(move || fetch(&base_c, &data_c, &["--run", "2017042406"]))
-        .await
-        .unwrap();
+    let ok = fetch_run(&base, &data).await;
     assert!(
         ok.status.success(),
         "{}",
@@ -302,12 +286,7 @@ async fn a_corrupt_file_is_named_and_a_partial_run_is_never_loaded() {
 
     // A run still downloading (no manifest) is passed over for the complete one before it.
     std::fs::remove_dir_all(run_dir(&data)).unwrap();
-    let base_c = base.clone();
-    let data_c = data.clone();
-    let again =
-        tokio::task::spawn_blocking(move || fetch(&base_c, &data_c, &["--run", "2017042406"]))
-            .await
-            .unwrap();
+    let again = fetch_run(&base, &data).await;
     assert!(again.status.success());
     let partial = data.join("wind").join("2017042412");
     std::fs::create_dir_all(&partial).unwrap();

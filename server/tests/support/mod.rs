@@ -92,19 +92,27 @@ impl Server {
 
     /// The id of the server's first flight, once a link has created it.
     pub async fn wait_for_flight(&self) -> i64 {
-        let http = reqwest::Client::new();
         wait_for(Duration::from_secs(30), "a flight", || async {
-            let flights: Vec<homeward_wire::Flight> = http
-                .get(self.url("/api/flights"))
-                .send()
-                .await
-                .ok()?
-                .json()
-                .await
-                .ok()?;
+            let flights: Vec<homeward_wire::Flight> = self.get_json("/api/flights").await?;
             flights.first().map(|f| f.id)
         })
         .await
+    }
+
+    /// `GET path` decoded as JSON; `None` on any failure (for polling).
+    pub async fn get_json<T: serde::de::DeserializeOwned>(&self, path: &str) -> Option<T> {
+        reqwest::get(self.url(path)).await.ok()?.json().await.ok()
+    }
+
+    /// Starts the server on a tracker PTY with the GFS sample as its forecast.
+    pub fn start_with_florida_forecast(data_dir: &Path) -> (Server, FakeSerial) {
+        let tracker = FakeSerial::new();
+        let gfs = florida_gfs();
+        let server = Server::start(
+            data_dir,
+            &["--tracker", &tracker.path, "--wind", &gfs.to_string_lossy()],
+        );
+        (server, tracker)
     }
 
     /// The access token the server created in its data folder.
