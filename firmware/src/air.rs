@@ -19,7 +19,7 @@ use crate::params::{Param, Params};
 const MIN_SPREAD: f32 = 0.005;
 
 /// The estimates, and the running sums behind them.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct AirData {
     fixes: u16,
     mean: [f32; 3],
@@ -34,6 +34,13 @@ pub struct AirData {
     pub fitted: bool,
     /// Fits accepted since the canopy opened.
     pub fits: u16,
+}
+
+/// As `new` (a derived default would start the airspeed at 0 × the prior).
+impl Default for AirData {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl AirData {
@@ -120,6 +127,14 @@ mod tests {
             let (s, c) = sin_cos((k as f32 * rate_dps).to_radians());
             air.update((wn + va * c, we + va * s), 1.0, p);
         }
+    }
+
+    #[test]
+    fn a_default_estimate_is_calm_air_at_the_prior_airspeed() {
+        let p = Params::defaults();
+        let air = AirData::default();
+        assert_eq!((air.wind_n_mps, air.wind_e_mps, air.fits), (0.0, 0.0, 0));
+        assert_eq!(air.airspeed_mps(&p), p.get(Param::AirspeedMps));
     }
 
     #[test]
