@@ -300,7 +300,10 @@ impl Autopilot {
         let relay_ms = (self.params.get(Param::RelayS) * 1000.0) as u32;
         match t.to {
             Phase::Release => self.cutdown_until_ms = Some(now_ms.wrapping_add(relay_ms)),
-            Phase::Deploy => self.deploy_until_ms = Some(now_ms.wrapping_add(relay_ms)),
+            Phase::Deploy => {
+                self.deploy_until_ms = Some(now_ms.wrapping_add(relay_ms));
+                self.guidance.restart();
+            }
             _ => {}
         }
     }
@@ -538,6 +541,35 @@ mod tests {
         w.write_item(&mut e, 1, &b);
         ap.install_mission(w.commit(&mut e));
         assert_eq!(ap.route(), &[a, b]);
+    }
+
+    #[test]
+    fn a_mission_uploaded_on_the_pad_is_flown_from_its_first_waypoint_after_deployment() {
+        // On the pad the vehicle is below every waypoint: guidance skips them all by
+        // altitude. The canopy opening starts the route again, from where it is.
+        let mut e = RamEeprom::default();
+        let mut ap = Autopilot::boot(&mut e);
+        let pad = GeoPoint::from_deg(36.0, -97.1);
+        let route = [(36.1, 3000.0_f32), (36.15, 2000.0), (36.2, 600.0)];
+        let w = MissionWriter::begin(&mut e, ap.mission(), route.len()).unwrap();
+        for (i, &(lat, alt_m)) in route.iter().enumerate() {
+            let wp = Waypoint {
+                pos: GeoPoint::from_deg(lat, -97.1),
+                alt_m,
+            };
+            w.write_item(&mut e, i, &wp);
+        }
+        ap.install_mission(w.commit(&mut e));
+        ap.step_fix(&fix(0, pad, 300.0, 0.0, 0.0));
+        assert_eq!(ap.last_nav().map(|n| n.waypoint_index), Some(2));
+        // Up, cut down, fall, deploy at 4 km: the first waypoint is active again.
+        assert!(ap.command_cutdown(1000));
+        for k in 1..7 {
+            ap.step_fix(&fix(k, pad, 5000.0 - 50.0 * k as f32, -50.0, 0.0));
+        }
+        assert!(ap.command_deploy(7000));
+        ap.step_fix(&fix(8, pad, 4000.0, -5.0, 0.0));
+        assert_eq!(ap.last_nav().map(|n| n.waypoint_index), Some(0));
     }
 
     #[test]
