@@ -152,6 +152,18 @@ pub const DEFAULT_BIND: &str = "127.0.0.1:8080";
 pub const DEFAULT_APRS_IS_LOGIN: &str = "N0CALL";
 
 /// Flag/env values (None when not given) over the file over defaults.
+/// `--primary` as the sources spell it: callsigns and our own source words are matched
+/// without regard to case (APRS callsigns are case-insensitive; `w3eax-11` is `W3EAX-11`).
+fn primary_spelling(given: &str, callsigns: &[String]) -> String {
+    callsigns
+        .iter()
+        .map(String::as_str)
+        .chain(["tracker", "autopilot", "chase"])
+        .find(|c| c.eq_ignore_ascii_case(given))
+        .unwrap_or(given)
+        .to_string()
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn resolve(
     file: FileConfig,
@@ -233,7 +245,9 @@ pub fn resolve(
         .or(file.primary)
         .or_else(|| callsigns.first().cloned())
         .map_or(Ok(homeward_wire::Source::Tracker), |p| {
-            p.parse().with_context(|| format!("primary source {p:?}"))
+            primary_spelling(&p, &callsigns)
+                .parse()
+                .with_context(|| format!("primary source {p:?}"))
         })?;
     Ok(ServeConfig {
         trackers,
@@ -350,6 +364,17 @@ mod tests {
         let cfg = from_file(file).unwrap();
         assert_eq!(cfg.trackers.len(), 2);
         assert_eq!(cfg.primary.as_str(), "W3EAX-11");
+        // The primary is found whatever its case, as a callsign is.
+        let file: FileConfig = toml::from_str(
+            "tracker = [\"kiss-tcp:localhost\"]\ncallsigns = [\"W3EAX-11\", \"W3EAX-10\"]\nprimary = \"w3eax-10\"",
+        )
+        .unwrap();
+        assert_eq!(from_file(file).unwrap().primary.as_str(), "W3EAX-10");
+        let file: FileConfig = toml::from_str("primary = \"Tracker\"").unwrap();
+        assert_eq!(
+            from_file(file).unwrap().primary,
+            homeward_wire::Source::Tracker
+        );
         assert!(cfg.decode.payloads.contains("w3eax-10"));
         assert!(!cfg.decode.payloads.contains("N0CALL"));
         assert!(cfg.decode.ukhas_layouts.contains_key("LetFik2"));

@@ -56,6 +56,9 @@ struct ServeArgs {
     /// Leaflet tile URL template, e.g. https://tile.example.org/{z}/{x}/{y}.png.
     #[arg(long, env = "HOMEWARD_TILE_URL")]
     tile_url: Option<String>,
+    /// Attribution the map shows for --tile-url's tiles (their licence usually requires one).
+    #[arg(long, env = "HOMEWARD_TILE_ATTRIBUTION")]
+    tile_attribution: Option<String>,
     /// GFS GRIB2 file with the winds for predictions (HGT, UGRD, VGRD on isobaric levels).
     #[arg(long, env = "HOMEWARD_WIND")]
     wind: Option<PathBuf>,
@@ -120,6 +123,7 @@ fn resolve(a: ServeArgs) -> anyhow::Result<(config::ServeConfig, Vec<String>)> {
         demo_speed: a.demo_speed,
         wind: a.wind.or(cfg.wind.clone()),
         mbtiles: a.mbtiles.or(cfg.mbtiles.clone()),
+        tile_attribution: a.tile_attribution.or(cfg.tile_attribution.clone()),
         ..cfg
     };
     anyhow::ensure!(
