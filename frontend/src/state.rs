@@ -140,6 +140,8 @@ pub struct Ui {
     pub monte_carlo: Option<Result<(usize, f64, String), String>>,
     /// The last comparison with the server's plan.
     pub server_check: Option<Result<crate::server_check::ServerCheck, String>>,
+    /// The wind the server offers as the default source (the demo's forecast), if any.
+    pub default_wind: Option<homeward_wire::WindOffer>,
     /// The launch window planned on the server's forecast.
     pub window: LaunchWindow,
 }
@@ -300,6 +302,7 @@ impl Default for Ui {
             stale_links: Vec::new(),
             monte_carlo: None,
             server_check: None,
+            default_wind: None,
             window: LaunchWindow {
                 hours: 24,
                 ..LaunchWindow::default()
@@ -344,6 +347,8 @@ pub enum Action {
     Token(Option<String>),
     UploadStarted(Vec<homeward_wire::Waypoint>),
     UploadDone(Result<MissionResult, String>),
+    /// The server's default wind source: taken if the panel still has the built-in example.
+    DefaultWind(homeward_wire::WindOffer),
     Notice(String),
     /// A failure for the status line (red).
     Error(String),
@@ -415,6 +420,17 @@ impl Reducible for Ui {
                 s.connected = c;
             }
             Action::Flights(f) => s.flights = f,
+            Action::DefaultWind(w) => {
+                let format = crate::plan_inputs::wind_format(&w.format);
+                if let (Some(f), true) = (
+                    format,
+                    s.inputs.wind_text == crate::plan_inputs::DEFAULT_WIND_TABLE,
+                ) {
+                    s.inputs.wind_format = f;
+                    s.inputs.wind_text = w.text.clone();
+                }
+                s.default_wind = Some(w);
+            }
             Action::LiveSeen(id, t) => match s.live_seen.iter_mut().find(|x| x.0 == id) {
                 Some(x) => x.1 = t,
                 None => s.live_seen.push((id, t)),
@@ -896,6 +912,21 @@ mod tests {
         let ui = act(ui, Action::Prediction(region(39.61)));
         assert_eq!(ui.alerts.len(), 1);
         assert_eq!(ui.alerts[0].kind, AlertKind::Unreachable);
+    }
+
+    #[test]
+    fn the_servers_wind_replaces_the_built_in_example_but_never_the_users_wind() {
+        let offer = homeward_wire::WindOffer {
+            label: "the demo flight's forecast (server)".into(),
+            format: "table".into(),
+            text: "alt_unit = m\nspeed_unit = mps\nstep = 500\nspeed = 5\ndirection = 270\n".into(),
+        };
+        let ui = act(Ui::default(), Action::DefaultWind(offer.clone()));
+        assert_eq!(ui.inputs.wind_text, offer.text);
+        let mut mine = Ui::default();
+        mine.inputs.wind_text = "alt_unit = m\n".into();
+        let ui = act(mine, Action::DefaultWind(offer));
+        assert_eq!(ui.inputs.wind_text, "alt_unit = m\n");
     }
 
     #[test]

@@ -152,6 +152,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             offline_tiles: tiles_configured,
             tile_attribution: cfg.tile_attribution.clone(),
             forecast: None,
+            default_wind: nothing_given.then(demo::forecast_offer),
         },
     };
     if nothing_given {

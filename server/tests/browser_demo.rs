@@ -84,6 +84,13 @@ async fn the_untouched_demo_lands_and_the_console_shows_its_miss() {
         },
     )
     .await;
+    let wind = browser
+        .js("return document.getElementById('wind-label').textContent;")
+        .await;
+    assert_eq!(
+        wind, "the demo flight's forecast (server)",
+        "the panel plans on the demo's forecast, labelled"
+    );
     let shot = browser.screenshot("console-demo-landed.png").await;
     println!("demo: console shows {miss}, screenshot {}", shot.display());
     let m = miss["miss"].as_f64().unwrap();

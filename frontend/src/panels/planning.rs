@@ -71,6 +71,18 @@ fn launch_time(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     }
 }
 
+/// What the wind in the panel is: the server's offer, the built-in example, or the user's.
+fn wind_label(ui: &Ui) -> String {
+    let text = &ui.inputs.wind_text;
+    match &ui.default_wind {
+        Some(w) if &w.text == text => w.label.clone(),
+        _ if text == crate::plan_inputs::DEFAULT_WIND_TABLE => {
+            "the example table (made-up winds, not a forecast)".into()
+        }
+        _ => "your wind".into(),
+    }
+}
+
 fn format_name(f: WindFormat) -> &'static str {
     match f {
         WindFormat::Table => "table",
@@ -129,6 +141,7 @@ fn wind_source(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     html! {
         <fieldset>
             <legend>{"Wind source"}</legend>
+            <div id="wind-label">{ wind_label(ui) }</div>
             <select id="wind-format" onchange={on_format}>
                 { for ["table", "wyoming", "csv", "nmea"].iter().map(|f| html! {
                     <option value={*f} selected={*f == current}>{ *f }</option>

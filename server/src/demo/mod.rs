@@ -20,7 +20,7 @@ mod flight;
 mod plan;
 
 pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG};
-pub use plan::{demo_plan, demo_scenario, run as upload_plan, TrueWind};
+pub use plan::{demo_plan, demo_scenario, forecast_offer, run as upload_plan, TrueWind};
 
 /// One position of the demo flight, as the tracker reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]

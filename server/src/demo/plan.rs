@@ -44,6 +44,41 @@ impl WindField for TrueWind {
     }
 }
 
+/// Step of the forecast table offered to the console, m.
+const FORECAST_STEP_M: f64 = 500.0;
+/// Top of that table, m.
+const FORECAST_TOP_M: f64 = 20_000.0;
+
+/// The demo's forecast as the planner's table text (direction the wind blows from), for the
+/// console's planning panel.
+pub fn forecast_offer() -> homeward_wire::WindOffer {
+    let (mut speed, mut direction) = (Vec::new(), Vec::new());
+    let mut z = 0.0;
+    while z < FORECAST_TOP_M {
+        // A table step holds its middle's wind.
+        let mid = z + FORECAST_STEP_M / 2.0;
+        let w = DemoWind.wind_at(0.0, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, mid);
+        speed.push(format!("{:.2}", w.east_mps.hypot(w.north_mps)));
+        let from = (-w.east_mps)
+            .atan2(-w.north_mps)
+            .to_degrees()
+            .rem_euclid(360.0);
+        direction.push(format!("{from:.1}"));
+        z += FORECAST_STEP_M;
+    }
+    homeward_wire::WindOffer {
+        label: "the demo flight's forecast (server)".into(),
+        format: "table".into(),
+        text: format!(
+            "# The demo flight's forecast: directions are where the wind blows FROM.\n\
+             alt_unit = m\nspeed_unit = mps\nstep = {FORECAST_STEP_M}\nbase = 0\n\
+             speed = {}\ndirection = {}\n",
+            speed.join(" "),
+            direction.join(" ")
+        ),
+    }
+}
+
 /// The canopy the demo flies (the thesis parafoil, as the kinematic model trims it), in the
 /// planner's terms: sea-level airspeed and sink along the glide.
 pub fn demo_parafoil() -> anyhow::Result<ParafoilSpec> {
@@ -170,6 +205,27 @@ pub async fn run(app: AppState, speed: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_offered_forecast_table_is_the_demo_wind() {
+        let offer = forecast_offer();
+        let table = homeward_planner::scenario::parse_wind_file(
+            homeward_planner::scenario::WindFormat::Table,
+            offer.text.as_bytes(),
+            None,
+        )
+        .unwrap();
+        for z in [1_750.0, 6_250.0, 11_250.0] {
+            let (a, b) = (
+                table.wind_at(0.0, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, z),
+                DemoWind.wind_at(0.0, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, z),
+            );
+            assert!(
+                (a.east_mps - b.east_mps).abs() < 0.05 && (a.north_mps - b.north_mps).abs() < 0.05,
+                "{z} m: table {a:?}, demo {b:?}"
+            );
+        }
+    }
 
     #[test]
     fn the_demo_plan_deploys_at_4_km_cuts_at_12_km_and_ends_at_the_aim_upwind_of_the_target() {

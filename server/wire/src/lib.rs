@@ -57,6 +57,21 @@ pub struct ConsoleConfig {
     /// The forecast the server plans with, when it has one.
     #[serde(default)]
     pub forecast: Option<ForecastInfo>,
+    /// A wind the server offers as the planning panel's default source (the demo flight's
+    /// forecast, when it flies one).
+    #[serde(default)]
+    pub default_wind: Option<WindOffer>,
+}
+
+/// A wind source the console can plan with: its text in a planner wind format, and what it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct WindOffer {
+    /// Shown beside the wind source, e.g. "the demo flight's forecast (server)".
+    pub label: String,
+    /// The planner wind format of `text`: `table`, `wyoming`, `csv` or `nmea`.
+    pub format: String,
+    pub text: String,
 }
 
 /// Which GFS run the server uses and the times it covers.
