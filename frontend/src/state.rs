@@ -859,6 +859,8 @@ mod tests {
                 servo_us: None,
                 mission_current: None,
                 error_counts: Vec::new(),
+                wind_east_mps: None,
+                wind_north_mps: None,
             })
         };
         let mut ui = Ui::default();

@@ -46,6 +46,10 @@ pub fn view(ui: &Ui) -> Html {
                 { row("flight-target", "To target", s.distance_to_target_m.zip(s.bearing_to_target_deg)
                     .map(|(d, b)| format!("{} at {}", units::distance(d, u), units::degrees(b)))) }
                 { row("flight-servo", "Servo", ui.status.as_ref().and_then(|st| st.servo_us).map(|us| format!("{us} µs"))) }
+                { row("flight-onboard-wind", "On-board wind", ui.status.as_ref()
+                    .and_then(|st| st.wind_east_mps.zip(st.wind_north_mps))
+                    .map(|(e, n)| format!("{} from {}", units::speed(e.hypot(n), u),
+                        units::degrees((e.atan2(n).to_degrees() + 180.0).rem_euclid(360.0))))) }
                 { for ui.status.iter().flat_map(|st| st.error_counts.iter()).map(|(k, n)| html! {
                     <tr><th>{ k.clone() }</th><td>{ n }</td></tr>
                 }) }

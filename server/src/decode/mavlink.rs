@@ -26,6 +26,8 @@ pub struct MavlinkDecoder {
     phase: Option<Phase>,
     servo_us: Option<u16>,
     mission_current: Option<u16>,
+    /// The last on-board wind estimate, (east, north) m/s.
+    wind: Option<(f64, f64)>,
     /// Positions that gave no fix because a value cannot be true, by reason.
     rejected: Reasons,
 }
@@ -83,6 +85,8 @@ impl MavlinkDecoder {
                 phase: homeward_wire::Phase::from_custom_mode(hb.custom_mode),
                 servo_us: self.servo_us,
                 mission_current: self.mission_current,
+                wind_east_mps: self.wind.map(|w| w.0),
+                wind_north_mps: self.wind.map(|w| w.1),
             }));
         } else if let Some(p) = frame.decode::<GlobalPositionInt>() {
             let (vn, ve) = (f64::from(p.vx_cmps) / 100.0, f64::from(p.vy_cmps) / 100.0);
@@ -102,6 +106,11 @@ impl MavlinkDecoder {
             self.servo_us = Some(s.servo_us[0]);
         } else if let Some(m) = frame.decode::<MissionCurrent>() {
             self.mission_current = Some(m.seq);
+        } else if let Some(w) = frame.decode::<WindCov>() {
+            // wind_x is toward north, wind_y toward east (MAVLink's NED); a value no wind
+            // can have (or NaN) is not an estimate.
+            let (east, north) = (f64::from(w.wind_y), f64::from(w.wind_x));
+            self.wind = (east.hypot(north) < 150.0).then_some((east, north));
         } else if let Some(t) = frame.decode::<StatusText>() {
             let end = t.text.iter().position(|&c| c == 0).unwrap_or(t.text.len());
             out.push(Observation::Event {
@@ -151,6 +160,50 @@ mod tests {
             matches!(&obs[1], Observation::Event { kind, message } if kind == "phase" && message == "ASCENT → RELEASE")
         );
         assert!(matches!(&obs[2], Observation::Status(s) if s.phase.to_string() == "RELEASE"));
+    }
+
+    #[test]
+    fn the_vehicles_wind_estimate_goes_with_its_next_status() {
+        let mut w = FrameWriter::new(1, 1);
+        let heartbeat = Heartbeat {
+            custom_mode: Phase::Control as u32,
+            mav_type: 28,
+            ..Default::default()
+        };
+        // A west wind of 4 m/s: toward the east, wind_y in MAVLink's north/east order.
+        let mut bytes = frame(&mut w, &heartbeat);
+        bytes.extend(frame(
+            &mut w,
+            &WindCov {
+                wind_x: 0.0,
+                wind_y: 4.0,
+                ..Default::default()
+            },
+        ));
+        bytes.extend(frame(&mut w, &heartbeat));
+        bytes.extend(frame(
+            &mut w,
+            &WindCov {
+                wind_x: f32::NAN,
+                ..Default::default()
+            },
+        ));
+        bytes.extend(frame(&mut w, &heartbeat));
+        let mut d = MavlinkDecoder::new();
+        let (mut obs, mut frames) = (Vec::new(), Vec::new());
+        d.push(&bytes, 5, &mut obs, &mut frames);
+        let winds: Vec<_> = obs
+            .iter()
+            .filter_map(|o| match o {
+                Observation::Status(s) => Some((s.wind_east_mps, s.wind_north_mps)),
+                _ => None,
+            })
+            .collect();
+        // None before the first estimate, then the estimate; NaN is no estimate.
+        assert_eq!(
+            winds,
+            vec![(None, None), (Some(4.0), Some(0.0)), (None, None)]
+        );
     }
 
     #[test]

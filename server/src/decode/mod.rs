@@ -22,6 +22,9 @@ pub struct StatusSample {
     pub phase: Phase,
     pub servo_us: Option<u16>,
     pub mission_current: Option<u16>,
+    /// The vehicle's own wind estimate (WIND_COV), m/s toward east and north.
+    pub wind_east_mps: Option<f64>,
+    pub wind_north_mps: Option<f64>,
 }
 
 /// Something decoded from a raw record.

@@ -269,6 +269,8 @@ pub fn publish(hub: &Hub, flight_id: i64, stored: Stored) {
             servo_us: s.servo_us,
             mission_current: s.mission_current,
             error_counts: Vec::new(),
+            wind_east_mps: s.wind_east_mps,
+            wind_north_mps: s.wind_north_mps,
         };
         hub.publish(&LiveMessage::Status { flight_id, status });
     }

@@ -56,14 +56,16 @@ impl Store {
                     Observation::Status(s) => {
                         let phase = s.phase.to_string();
                         sqlx::query!(
-                            "INSERT INTO autopilot_status (flight_id, raw_id, time_ms, phase, servo_us, mission_current)
-                             VALUES (?, ?, ?, ?, ?, ?)",
+                            "INSERT INTO autopilot_status (flight_id, raw_id, time_ms, phase, servo_us, mission_current, wind_east_mps, wind_north_mps)
+                             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
                             flight_id,
                             raw_id,
                             s.time_ms,
                             phase,
                             s.servo_us,
-                            s.mission_current
+                            s.mission_current,
+                            s.wind_east_mps,
+                            s.wind_north_mps
                         )
                         .execute(&mut *tx)
                         .await?;

@@ -50,6 +50,12 @@ pub struct AutopilotStatus {
     pub mission_current: Option<u16>,
     /// Error counters the firmware reports (bad GPS checksums, stale fixes, ...).
     pub error_counts: Vec<(String, u32)>,
+    /// The vehicle's own wind estimate from its GPS ground velocity, m/s toward east and
+    /// north (none until its first fit).
+    #[serde(default)]
+    pub wind_east_mps: Option<f64>,
+    #[serde(default)]
+    pub wind_north_mps: Option<f64>,
 }
 
 /// What the planner says now, from the live state.
