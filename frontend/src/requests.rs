@@ -73,19 +73,29 @@ pub fn replay(
     });
 }
 
+/// What a request about the console's scenario needs: the token (asked for if missing) and
+/// the scenario as TOML; a scenario that cannot be written is reported through `failed`.
+fn token_and_scenario(
+    ui: &Ui,
+    dispatch: &UseReducerDispatcher<Ui>,
+    failed: impl Fn(String) -> Action,
+) -> Option<(String, String)> {
+    let token = ensure_token(ui, dispatch)?;
+    match ui.inputs.scenario_toml() {
+        Ok(t) => Some((token, t)),
+        Err(e) => {
+            dispatch.dispatch(failed(format!("cannot write the scenario: {e}")));
+            None
+        }
+    }
+}
+
 /// Asks the server to plan the same scenario and compares its answer with the browser's.
 pub fn check_with_server(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
-    let Some(token) = ensure_token(ui, dispatch) else {
+    let Some((token, scenario_toml)) =
+        token_and_scenario(ui, dispatch, |m| Action::ServerCheck(Err(m)))
+    else {
         return;
-    };
-    let scenario_toml = match ui.inputs.scenario_toml() {
-        Ok(t) => t,
-        Err(e) => {
-            dispatch.dispatch(Action::ServerCheck(Err(format!(
-                "cannot write the scenario: {e}"
-            ))));
-            return;
-        }
     };
     let request = PlanRequest {
         scenario_toml,
@@ -156,17 +166,9 @@ pub fn import_flight(
 /// Plans every launch hour from the console's launch time on the server's forecast, with
 /// the console's scenario; the answer comes back as the job's live progress.
 pub fn plan_window(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
-    let Some(token) = ensure_token(ui, dispatch) else {
+    let Some((token, scenario_toml)) = token_and_scenario(ui, dispatch, Action::WindowFailed)
+    else {
         return;
-    };
-    let scenario_toml = match ui.inputs.scenario_toml() {
-        Ok(t) => t,
-        Err(e) => {
-            dispatch.dispatch(Action::WindowFailed(format!(
-                "cannot write the scenario: {e}"
-            )));
-            return;
-        }
     };
     let iso = |ms: i64| -> String {
         js_sys::Date::new(&(ms as f64).into())
