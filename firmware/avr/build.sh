@@ -39,6 +39,36 @@ for mcu in atmega2560 atmega1280; do
   if ! cmp -s "$elf" "$out/homeward-$mcu.elf"; then cp "$elf" "$out/homeward-$mcu.elf"; fi
 done
 
+# No function may read arguments passed on the stack: the AVR back end addresses them as if
+# the return address took 2 bytes, and on the ATmega2560 (3-byte PC) it takes 3, so such a
+# function reads garbage (issue 11: a wrong cos(latitude), or a crash). A load Y+k above the
+# frame (≤ 63 B, set up by `sbiw r28`) and the saved registers is such a read.
+stack_args='
+/^[0-9a-f]+ <.*>:$/ { fn = $2; pushes = 0; frame = 0; st = 0; next }
+st == 0 && /\tpush\t/ { pushes++; next }
+st == 0 && /\tin\tr29, 0x3e/ { st = 1; next }
+st == 1 {
+  st = 2
+  if ($0 ~ /\tsbiw\tr28, 0x/) frame = hex($NF)
+  else if ($0 ~ /\tsubi\tr28, /) st = 3
+}
+st == 2 && /\tldd\t.*Y\+[0-9]+/ {
+  k = $0; sub(/.*Y\+/, "", k); sub(/[^0-9].*/, "", k)
+  if (k + 0 > frame + pushes && !(fn in seen)) { seen[fn] = 1; print fn }
+}
+function hex(s,   i, v) {
+  v = 0; s = tolower(s); sub(/^0x/, "", s)
+  for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1
+  return v
+}'
+for mcu in atmega2560 atmega1280; do
+  bad="$(avr-objdump -d "$out/homeward-$mcu.elf" | awk "$stack_args")"
+  if [ -n "$bad" ]; then
+    echo "firmware: $mcu: these read arguments from the stack (misread on the ATmega2560):" $bad >&2
+    exit 1
+  fi
+done
+
 harness="$out/simavr-harness"
 if [ ! -x "$harness" ] || [ "$here/../sim/harness.c" -nt "$harness" ]; then
   # shellcheck disable=SC2046

@@ -11,6 +11,7 @@ use crate::guidance::{
 use crate::params::{Param, ParamError, Params};
 use crate::phase::{Phase, PhaseMachine, Transition};
 use crate::storage::{self, Eeprom, Mission};
+use crate::terminal::Stage;
 
 /// What the hardware should do now.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,6 +193,11 @@ impl Autopilot {
         &self.guidance.air
     }
 
+    /// The terminal guidance's stage while it steers (GUIDE_MODE 1, on the target leg).
+    pub fn stage(&self) -> Option<Stage> {
+        self.guidance.stage()
+    }
+
     /// True while the last fix was accepted and is fresh.
     pub fn gps_ok(&self) -> bool {
         self.gps_ok
@@ -265,13 +271,14 @@ impl Autopilot {
         if let Some(t) = transition {
             self.on_transition(t, fix.time_ms);
         }
-        let command = self.phases.steer_command(true);
+        let command = self.phases.steer_command(true, &self.params);
         let inputs = GuidanceInputs {
             time_ms: fix.time_ms,
             pos: fix.pos,
             alt_m: fix.alt_m,
             course_deg: fix.course_deg,
             ground_speed_mps: fix.ground_speed_mps,
+            ground_alt_m,
             command,
         };
         let out = nav.map(|n| self.guidance.steer(&n, &inputs, &self.params));
@@ -284,6 +291,7 @@ impl Autopilot {
                 time_ms: fix.time_ms,
                 course_deg: fix.course_deg,
                 speed_mps: fix.ground_speed_mps,
+                height_m: fix.alt_m - ground_alt_m,
             });
         }
         self.servo_us = match &out {
@@ -309,7 +317,7 @@ impl Autopilot {
     }
 
     fn hold_open_loop(&mut self) {
-        let cmd = self.phases.steer_command(false);
+        let cmd = self.phases.steer_command(false, &self.params);
         self.servo_us = servo_us(open_loop_steer_deg(cmd, &self.params), &self.params);
     }
 
@@ -321,6 +329,7 @@ impl Autopilot {
     /// The rest of the last fix's work, after its step has set the servo: the wind fit
     /// learns from it. `tick` runs it when the main loop has not (the AVR runs and times it
     /// on its own).
+    #[inline(never)]
     pub fn plan(&mut self) {
         if let Some(f) = self.plan_input.take() {
             self.guidance.plan(&f, &self.params);
@@ -483,7 +492,13 @@ mod tests {
     /// deploy, settle) into CONTROL 11 km south of the target; the last fix was at t = 13 s,
     /// flying `course_deg`.
     fn in_control(e: &mut RamEeprom, course_deg: f32) -> Autopilot {
+        in_control_with(e, course_deg, 1.0)
+    }
+
+    /// `in_control` with GUIDE_MODE set first.
+    fn in_control_with(e: &mut RamEeprom, course_deg: f32, guide_mode: f32) -> Autopilot {
         let mut ap = Autopilot::boot(e);
+        ap.set_param(Param::GuideMode, guide_mode, e).unwrap();
         let target = GeoPoint::from_deg(TARGET.0, TARGET.1);
         ap.set_home(
             Waypoint {
@@ -638,7 +653,7 @@ mod tests {
     #[test]
     fn the_spiral_starts_on_the_fix_that_enters_the_capture_circle() {
         let mut e = RamEeprom::default();
-        let mut ap = in_control(&mut e, 0.0);
+        let mut ap = in_control_with(&mut e, 0.0, 0.0);
         // The fix that ended DEPLOY already steered: flying north straight at the target → trim.
         assert_eq!(ap.outputs(13_500).servo_us, 1500);
         // Flying west 10 m south of the target: inside 15.24 m → SPIRAL, full right at once.

@@ -112,7 +112,10 @@ pub fn leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
 }
 
 /// North and east metres of `p` from `origin` on a flat Earth about it, `cos_lat` being the
-/// cosine of the origin's latitude.
+/// cosine of the origin's latitude. Always inlined: out of line, LLVM passes both points as
+/// four integers and the arguments overflow onto the stack, which the AVR back end misreads
+/// on the ATmega2560 (see firmware/README.md).
+#[inline(always)]
 pub fn local_ne_m(origin: &GeoPoint, p: &GeoPoint, cos_lat: f32) -> (f32, f32) {
     const M_PER_E7: f32 = E7_TO_RAD * EARTH_RADIUS_M;
     let dn = p.lat_deg_e7.wrapping_sub(origin.lat_deg_e7) as f32 * M_PER_E7;
@@ -137,6 +140,11 @@ pub fn flat_leg(from: &GeoPoint, to: &GeoPoint) -> Leg {
         bearing_deg,
         distance_m: sqrt(n * n + e * e),
     }
+}
+
+/// Cosine of a point's latitude (for `local_ne_m`).
+pub fn cos_lat(p: &GeoPoint) -> f32 {
+    sin_cos(p.lat_deg_e7 as f32 * E7_TO_RAD).1
 }
 
 /// Wraps an angle into (−180°, 180°]: the turn that reaches it the short way (negative = left).

@@ -7,9 +7,10 @@
 //! (negative → turn left, thesis §4.2).
 
 use crate::air::AirData;
-use crate::geo::{flat_leg, wrap_180, GeoPoint};
+use crate::geo::{cos_lat, flat_leg, local_ne_m, wrap_180, GeoPoint, Leg};
 use crate::mathf::sin_cos;
 use crate::params::{Param, Params};
+use crate::terminal::{AirNow, Stage, Terminal};
 
 /// A route point. `alt_m` is the altitude (m MSL) at which the plan expects to be over it:
 /// once the vehicle sinks below it, that stage of the descent is over and the next waypoint
@@ -44,6 +45,8 @@ pub struct GuidanceInputs {
     /// Course over ground, degrees true.
     pub course_deg: f32,
     pub ground_speed_mps: f32,
+    /// Altitude of the landing ground (the home), m MSL: terminal guidance's height.
+    pub ground_alt_m: f32,
     pub command: SteerCommand,
 }
 
@@ -53,6 +56,8 @@ pub struct PlanInput {
     pub time_ms: u32,
     pub course_deg: f32,
     pub speed_mps: f32,
+    /// Height above the landing ground (the home), m.
+    pub height_m: f32,
 }
 
 /// Result of one guidance step.
@@ -62,7 +67,7 @@ pub struct GuidanceOutputs {
     pub waypoint_index: u16,
     /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
-    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`).
+    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`; NaN on the terminal leg).
     pub bearing_deg: f32,
     pub distance_m: f32,
     /// bearing − course in (−180, 180] (0 while the course is meaningless: ground speed < MIN_GS).
@@ -86,7 +91,8 @@ pub struct Nav {
     pub waypoint_index: u16,
     /// The last waypoint passed in this step (by capture or by altitude), if any.
     pub reached: Option<u16>,
-    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`).
+    /// Bearing to the active waypoint, [0, 360) (`geo::flat_leg`), and the distance; NaN
+    /// on the target leg with terminal guidance (GUIDE_MODE 1), which needs neither.
     pub bearing_deg: f32,
     pub distance_m: f32,
     /// The active waypoint is the last one (the target).
@@ -116,10 +122,19 @@ pub struct Guidance {
     /// Wind and airspeed (fed by `plan` under canopy).
     pub air: AirData,
     air_last_ms: Option<u32>,
+    terminal: Terminal,
+    /// The terminal guidance steered the last step.
+    terminal_on: bool,
+    /// The target and the cosine of its latitude (its local frame), cached.
+    target: Option<(GeoPoint, f32)>,
+    /// North, east of the target, m (terminal leg only).
+    target_ne: (f32, f32),
 }
 
 /// Longest integration step: after a GPS gap the integrator must not jump.
 const MAX_DT_MS: u32 = 2000;
+/// Beyond this course error a turn planned on one side goes that way, not the short way.
+const FORCED_TURN_DEG: f32 = 120.0;
 
 impl Guidance {
     pub const fn new() -> Self {
@@ -129,6 +144,23 @@ impl Guidance {
             last_ms: None,
             air: AirData::new(),
             air_last_ms: None,
+            terminal: Terminal::new(),
+            terminal_on: false,
+            target: None,
+            target_ne: (0.0, 0.0),
+        }
+    }
+
+    /// The terminal guidance's stage, while it steers.
+    pub fn stage(&self) -> Option<Stage> {
+        self.terminal_on.then_some(self.terminal.stage)
+    }
+
+    fn air_now(&self, p: &Params) -> AirNow {
+        AirNow {
+            wind: (self.air.wind_n_mps, self.air.wind_e_mps),
+            airspeed_mps: self.air.airspeed_mps(p),
+            sink_mps: p.get(Param::SinkMps),
         }
     }
 
@@ -138,11 +170,13 @@ impl Guidance {
         self.active = 0;
         self.integrator_deg = 0.0;
         self.last_ms = None;
+        self.terminal = Terminal::new();
+        self.target = None;
     }
 
     /// The work of a fix under canopy that its servo command need not wait for (the AVR runs
     /// it in the main-loop pass after the step): the wind fit learns the fix's ground
-    /// velocity.
+    /// velocity, then the terminal guidance revises its plan.
     #[inline(never)]
     pub fn plan(&mut self, fix: &PlanInput, p: &Params) {
         let (s, c) = sin_cos(fix.course_deg * (core::f32::consts::PI / 180.0));
@@ -153,6 +187,10 @@ impl Guidance {
         self.air_last_ms = Some(fix.time_ms);
         self.air
             .update((fix.speed_mps * c, fix.speed_mps * s), dt_s, p);
+        if self.terminal_on {
+            let air = self.air_now(p);
+            self.terminal.plan(self.target_ne, fix.height_m, &air, p);
+        }
     }
 
     pub fn active_waypoint(&self) -> u16 {
@@ -168,13 +206,32 @@ impl Guidance {
             self.active = last;
         }
         let mut reached = None;
+        let terminal = p.get(Param::GuideMode) >= 0.5;
         // Waypoints passed by altitude need no geometry: skip them before computing a leg, so
-        // a step costs one leg plus one per waypoint captured on this fix.
+        // a step costs one great-circle leg plus one per waypoint captured on this fix.
         let l = loop {
             if self.active < last && alt_m < route[self.active as usize].alt_m {
                 reached = Some(self.active);
                 self.active += 1;
                 continue;
+            }
+            if terminal && self.active == last {
+                // Terminal guidance works in the target's flat frame: no great-circle leg.
+                let t = route[last as usize].pos;
+                let cos_t = match self.target {
+                    Some((q, c)) if q == t => c,
+                    _ => {
+                        let c = cos_lat(&t);
+                        self.target = Some((t, c));
+                        self.terminal = Terminal::new();
+                        c
+                    }
+                };
+                self.target_ne = local_ne_m(&t, pos, cos_t);
+                break Leg {
+                    bearing_deg: f32::NAN,
+                    distance_m: f32::NAN,
+                };
             }
             let l = flat_leg(pos, &route[self.active as usize].pos);
             if self.active < last && l.distance_m <= capture_m {
@@ -204,8 +261,25 @@ impl Guidance {
 
         let steer_max = p.get(Param::SteerMax);
         let course_valid = inp.ground_speed_mps >= p.get(Param::MinGsMps);
+        self.terminal_on = false;
+        let mut want_deg = nav.bearing_deg;
+        let mut turn = 0.0;
+        if inp.command == SteerCommand::Seek && nav.on_target && p.get(Param::GuideMode) >= 0.5 {
+            let air = self.air_now(p);
+            want_deg = self
+                .terminal
+                .step(self.target_ne, inp.alt_m - inp.ground_alt_m, &air, p);
+            turn = self.terminal.turn(p);
+            self.terminal_on = true;
+        }
         let heading_error_deg = if course_valid {
-            wrap_180(nav.bearing_deg - inp.course_deg)
+            let e = wrap_180(want_deg - inp.course_deg);
+            // A turn planned on one side (the half turn to final) goes that way.
+            if turn != 0.0 && e.abs() > FORCED_TURN_DEG && e * turn < 0.0 {
+                e + 360.0 * turn
+            } else {
+                e
+            }
         } else {
             0.0
         };
@@ -291,6 +365,13 @@ mod tests {
 
     const M_PER_DEG: f64 = 111_195.08;
 
+    /// The thesis's law on the target leg too (GUIDE_MODE 0): these tests are about it.
+    fn seek_params() -> Params {
+        let mut p = Params::defaults();
+        p.set(Param::GuideMode, 0.0).unwrap();
+        p
+    }
+
     /// A point `north_m`, `east_m` from `origin` (flat-Earth offset: exact enough at these ranges).
     fn offset(origin: GeoPoint, north_m: f64, east_m: f64) -> GeoPoint {
         let lat = origin.lat_deg();
@@ -311,6 +392,7 @@ mod tests {
             alt_m: 1000.0,
             course_deg,
             ground_speed_mps: 8.0,
+            ground_alt_m: 0.0,
             command: SteerCommand::Seek,
         }
     }
@@ -325,7 +407,7 @@ mod tests {
     #[test]
     fn target_to_the_right_of_the_course_steers_right_and_raises_the_pulse() {
         // Flying north, target due east of us: error +90°, Kp 0.35 → 31.5°, limited to 25°.
-        let p = Params::defaults();
+        let p = seek_params();
         let here = offset(target(), 0.0, -500.0);
         let out = Guidance::new().step(&input(here, 0.0, 0), &route_to_target(), &p);
         assert!((out.heading_error_deg - 90.0).abs() < 0.1);
@@ -336,7 +418,7 @@ mod tests {
     #[test]
     fn target_to_the_left_of_the_course_steers_left_and_lowers_the_pulse() {
         // Flying north, target 10° left of the nose: error −10°, steer −3.5°, pulse 1500 − 70.
-        let p = Params::defaults();
+        let p = seek_params();
         let b = 10f64.to_radians();
         let here = offset(target(), -1000.0 * b.cos(), 1000.0 * b.sin());
         let out = Guidance::new().step(&input(here, 0.0, 0), &route_to_target(), &p);
@@ -351,7 +433,7 @@ mod tests {
 
     #[test]
     fn reversed_servo_mirrors_the_pulse_about_trim() {
-        let mut p = Params::defaults();
+        let mut p = seek_params();
         p.set(Param::ServoRev, 1.0).unwrap();
         assert_eq!(servo_us(25.0, &p), 1000);
         assert_eq!(servo_us(-12.5, &p), 1750);
@@ -361,7 +443,7 @@ mod tests {
 
     #[test]
     fn servo_pulse_never_leaves_its_limits() {
-        let mut p = Params::defaults();
+        let mut p = seek_params();
         p.set(Param::ServoTrim, 1900.0).unwrap();
         assert_eq!(servo_us(25.0, &p), 2000);
         p.set(Param::ServoMax, 1800.0).unwrap();
@@ -371,7 +453,7 @@ mod tests {
     #[test]
     fn integrator_accumulates_the_error_over_time_and_stops_at_its_clamp() {
         // Ki 0.1/s, constant error −10°: −1°/s; after 3 s the integrator is −3°, and it stops at −10°.
-        let mut p = Params::defaults();
+        let mut p = seek_params();
         p.set(Param::SteerKi, 0.1).unwrap();
         let b = 10f64.to_radians();
         let here = offset(target(), -5000.0 * b.cos(), 5000.0 * b.sin());
@@ -396,7 +478,7 @@ mod tests {
 
     #[test]
     fn a_long_gps_gap_does_not_kick_the_integrator() {
-        let mut p = Params::defaults();
+        let mut p = seek_params();
         p.set(Param::SteerKi, 0.1).unwrap();
         let b = 10f64.to_radians();
         let here = offset(target(), -5000.0 * b.cos(), 5000.0 * b.sin());
@@ -412,7 +494,7 @@ mod tests {
 
     #[test]
     fn holds_neutral_when_too_slow_for_the_course_to_mean_anything() {
-        let p = Params::defaults();
+        let p = seek_params();
         let mut inp = input(offset(target(), 0.0, -500.0), 0.0, 0);
         inp.ground_speed_mps = 0.3;
         let out = Guidance::new().step(&inp, &route_to_target(), &p);
@@ -422,7 +504,7 @@ mod tests {
 
     #[test]
     fn spiral_and_safe_turn_use_the_configured_direction() {
-        let mut p = Params::defaults();
+        let mut p = seek_params();
         let mut inp = input(offset(target(), 0.0, -500.0), 0.0, 0);
         inp.command = SteerCommand::Spiral;
         assert_eq!(
@@ -448,7 +530,7 @@ mod tests {
 
     #[test]
     fn sequences_to_the_next_waypoint_inside_its_capture_radius() {
-        let p = Params::defaults();
+        let p = seek_params();
         let wp0 = offset(target(), 2000.0, 0.0);
         let route = [
             Waypoint {
@@ -470,7 +552,7 @@ mod tests {
 
     #[test]
     fn sequences_past_a_waypoint_once_below_its_altitude() {
-        let p = Params::defaults();
+        let p = seek_params();
         let wp0 = offset(target(), 2000.0, 0.0);
         let route = [
             Waypoint {
@@ -490,7 +572,7 @@ mod tests {
 
     #[test]
     fn sinking_below_several_waypoint_altitudes_at_once_skips_them_all() {
-        let p = Params::defaults();
+        let p = seek_params();
         let wp = |alt_m| Waypoint {
             pos: offset(target(), 5000.0, 0.0),
             alt_m,
@@ -513,7 +595,7 @@ mod tests {
 
     #[test]
     fn the_target_is_never_sequenced_past_and_flags_its_capture_circle() {
-        let p = Params::defaults();
+        let p = seek_params();
         let mut inp = input(offset(target(), 10.0, 0.0), 0.0, 0);
         inp.alt_m = 100.0; // below the target's altitude: still the target
         let out = Guidance::new().step(&inp, &route_to_target(), &p);

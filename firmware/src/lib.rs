@@ -15,3 +15,4 @@ pub mod nmea;
 pub mod params;
 pub mod phase;
 pub mod storage;
+pub mod terminal;

@@ -178,6 +178,7 @@ impl<'a> Fields<'a> {
         }
     }
 
+    #[inline(never)] // one copy: the AVR's flash (issue 11)
     fn next_field(&mut self) -> &'a [u8] {
         self.index = self.index.saturating_add(1);
         match self.rest {
@@ -381,6 +382,7 @@ const POW10: [u32; 10] = [
 ];
 
 /// A signed decimal number as f32.
+#[inline(never)] // one copy: the AVR's flash (issue 11)
 fn parse_decimal(s: &[u8]) -> Option<f32> {
     let (neg, s) = match s.first() {
         Some(b'-') => (true, &s[1..]),
@@ -399,6 +401,7 @@ fn parse_decimal(s: &[u8]) -> Option<f32> {
 }
 
 /// "ddmm.mmmm" (deg_digits = 2) or "dddmm.mmmm" (3) to degE7, exactly in integers.
+#[inline(never)] // one copy: the AVR's flash (issue 11)
 fn parse_coord(s: &[u8], deg_digits: usize) -> Option<i32> {
     let (ip, fp) = split_decimal(s)?;
     if ip.len() != deg_digits + 2 {

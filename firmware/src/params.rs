@@ -87,6 +87,15 @@ param_table! {
     AirspeedMps = "AIRSPEED_MPS", 12.7, 1.0, 40.0, "m/s";
     /// Memory of the wind fit: fixes this old weigh e⁻¹ (the wind changes with height).
     WindTauS = "WIND_TAU_S", 120.0, 5.0, 600.0, "s";
+    /// Guidance on the target leg: 0 = the thesis (seek, then spiral over the target and below
+    /// FINAL_AGL_M), 1 = terminal guidance (upwind pattern, approach, final into the wind).
+    GuideMode = "GUIDE_MODE", 1.0, 0.0, 1.0, "mode";
+    /// Sink rate in straight flight (terminal guidance's time to the ground; the thesis
+    /// parafoil: glide ratio 3).
+    SinkMps = "SINK_MPS", 4.0, 0.3, 20.0, "m/s";
+    /// Turn rate at STEER_MAX: the pattern's and the final turn's radius is airspeed / rate
+    /// (the thesis parafoil at the simulator's full servo travel, 15 % deflection).
+    TurnDps = "TURN_DPS", 9.0, 1.0, 90.0, "deg/s";
 }
 
 /// Number of parameters.

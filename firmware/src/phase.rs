@@ -155,11 +155,15 @@ impl PhaseMachine {
         Some(Transition { from, to, reason })
     }
 
-    /// What the steering should do in this phase; `gps_ok` is false while the fix is stale or refused.
-    pub fn steer_command(&self, gps_ok: bool) -> SteerCommand {
+    /// What the steering should do in this phase; `gps_ok` is false while the fix is stale or
+    /// refused. With terminal guidance (GUIDE_MODE 1) FINAL keeps steering to the target.
+    pub fn steer_command(&self, gps_ok: bool, p: &Params) -> SteerCommand {
+        let terminal = p.get(Param::GuideMode) >= 0.5;
         match self.phase {
             Phase::Control if gps_ok => SteerCommand::Seek,
+            Phase::Final if terminal && gps_ok => SteerCommand::Seek,
             Phase::Control => SteerCommand::SafeTurn,
+            Phase::Final if terminal => SteerCommand::SafeTurn,
             Phase::Spiral | Phase::Final => SteerCommand::Spiral,
             _ => SteerCommand::Neutral,
         }
@@ -240,7 +244,7 @@ impl PhaseMachine {
             Phase::Control => {
                 if fix.alt_m < final_alt_m {
                     self.go(Phase::Final, Reason::FinalHeight, now)
-                } else if nav.in_target_capture {
+                } else if nav.in_target_capture && p.get(Param::GuideMode) < 0.5 {
                     self.go(Phase::Spiral, Reason::Captured, now)
                 } else {
                     None
@@ -294,6 +298,29 @@ mod tests {
     }
 
     const GROUND: f32 = 300.0;
+
+    /// The thesis's spiral over the target and below FINAL_AGL_M (GUIDE_MODE 0).
+    fn thesis() -> Params {
+        let mut p = Params::defaults();
+        p.set(Param::GuideMode, 0.0).unwrap();
+        p
+    }
+
+    #[test]
+    fn terminal_guidance_never_spirals_and_steers_to_the_ground_unless_the_gps_is_lost() {
+        let p = Params::defaults();
+        let mut m = machine_in(Phase::Control);
+        assert_eq!(
+            m.on_fix(&fix(0, 2000.0, -4.0), &nav(10.0, true), GROUND, &p),
+            None
+        );
+        let t = m
+            .on_fix(&fix(1, GROUND + 300.0, -4.0), &nav(10.0, true), GROUND, &p)
+            .unwrap();
+        assert_eq!((t.to, t.reason), (Phase::Final, Reason::FinalHeight));
+        assert_eq!(m.steer_command(true, &p), SteerCommand::Seek);
+        assert_eq!(m.steer_command(false, &p), SteerCommand::SafeTurn);
+    }
 
     fn machine_in(phase: Phase) -> PhaseMachine {
         PhaseMachine {
@@ -385,19 +412,19 @@ mod tests {
             .on_fix(&fix(105, 14895.0, -5.0), &far(), GROUND, &p)
             .unwrap();
         assert_eq!((t.to, t.reason), (Phase::Control, Reason::CanopyOpen));
-        assert_eq!(m.steer_command(true), SteerCommand::Seek);
-        assert_eq!(m.steer_command(false), SteerCommand::SafeTurn);
+        assert_eq!(m.steer_command(true, &p), SteerCommand::Seek);
+        assert_eq!(m.steer_command(false, &p), SteerCommand::SafeTurn);
     }
 
     #[test]
     fn spirals_inside_the_capture_radius_and_leaves_when_drifted_out() {
-        let p = Params::defaults();
+        let p = thesis();
         let mut m = machine_in(Phase::Control);
         let t = m
             .on_fix(&fix(0, 2000.0, -4.0), &nav(10.0, true), GROUND, &p)
             .unwrap();
         assert_eq!((t.to, t.reason), (Phase::Spiral, Reason::Captured));
-        assert_eq!(m.steer_command(true), SteerCommand::Spiral);
+        assert_eq!(m.steer_command(true, &p), SteerCommand::Spiral);
         assert_eq!(
             m.on_fix(&fix(1, 1996.0, -4.0), &nav(25.0, false), GROUND, &p),
             None
@@ -410,13 +437,13 @@ mod tests {
 
     #[test]
     fn final_approach_below_the_final_height_then_landed_when_still() {
-        let p = Params::defaults();
+        let p = thesis();
         let mut m = machine_in(Phase::Spiral);
         let t = m
             .on_fix(&fix(0, GROUND + 304.0, -4.0), &nav(10.0, true), GROUND, &p)
             .unwrap();
         assert_eq!((t.to, t.reason), (Phase::Final, Reason::FinalHeight));
-        assert_eq!(m.steer_command(true), SteerCommand::Spiral);
+        assert_eq!(m.steer_command(true, &p), SteerCommand::Spiral);
         for k in 1..=10 {
             assert_eq!(
                 m.on_fix(&fix(k, GROUND, 0.0), &far(), GROUND, &p),
@@ -426,7 +453,7 @@ mod tests {
         }
         let t = m.on_fix(&fix(11, GROUND, 0.0), &far(), GROUND, &p).unwrap();
         assert_eq!((t.to, t.reason), (Phase::Landed, Reason::Stationary));
-        assert_eq!(m.steer_command(true), SteerCommand::Neutral);
+        assert_eq!(m.steer_command(true, &p), SteerCommand::Neutral);
     }
 
     #[test]
@@ -467,6 +494,7 @@ mod tests {
 
     #[test]
     fn the_packed_phases_hold_the_servo_neutral() {
+        let p = Params::defaults();
         for ph in [
             Phase::Prelaunch,
             Phase::Ascent,
@@ -474,7 +502,10 @@ mod tests {
             Phase::FreeFall,
             Phase::Deploy,
         ] {
-            assert_eq!(machine_in(ph).steer_command(true), SteerCommand::Neutral);
+            assert_eq!(
+                machine_in(ph).steer_command(true, &p),
+                SteerCommand::Neutral
+            );
         }
     }
 }

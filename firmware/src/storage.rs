@@ -469,7 +469,7 @@ mod tests {
         let mut e = RamEeprom::default();
         let mut p = Params::defaults();
         p.set(Param::SteerKp, 0.3).unwrap();
-        p.set(Param::WindTauS, 300.0).unwrap(); // the last parameter
+        p.set(Param::TurnDps, 20.0).unwrap(); // the last parameter
         save_params(&mut e, &p);
         // Rewrite the record as a firmware without the last parameter would have left it.
         let older = COUNT as u16 - 1;
@@ -479,8 +479,8 @@ mod tests {
         let loaded = load_params(&mut e).expect("valid older record");
         assert_eq!(loaded.get(Param::SteerKp), 0.3, "stored value kept");
         assert_eq!(
-            loaded.get(Param::WindTauS),
-            120.0,
+            loaded.get(Param::TurnDps),
+            9.0,
             "unknown to the old record: default"
         );
     }

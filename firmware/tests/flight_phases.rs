@@ -8,6 +8,7 @@ use homeward_firmware::guidance::Waypoint;
 use homeward_firmware::link::{Link, Sink};
 use homeward_firmware::mavlink::msg::{crc_extra, StatusText};
 use homeward_firmware::mavlink::FrameParser;
+use homeward_firmware::params::Param;
 use homeward_firmware::storage::RamEeprom;
 
 #[derive(Default)]
@@ -77,6 +78,8 @@ impl Flight {
 fn every_phase_transition_of_a_flight_is_reported_as_statustext() {
     let mut e = RamEeprom::default();
     let mut ap = Autopilot::boot(&mut e);
+    // The thesis's guidance, whose SPIRAL phase this flight visits.
+    ap.set_param(Param::GuideMode, 0.0, &mut e).unwrap();
     let target = GeoPoint::from_deg(36.132332, -97.081171);
     ap.set_home(
         Waypoint {

@@ -143,6 +143,7 @@ fn six_dof_ensembles_fly_the_same_loop_and_land_within_the_final_spiral_drift() 
     let mut s = SimScenario::thesis();
     s.deploy_alt_m = 1000.0;
     s.uncertainty = SimUncertainty::none();
+    s.params.set(Param::GuideMode, 0.0).unwrap();
     let kin = KinematicParams::identify(&s.airframe).unwrap();
     let final_m = f64::from(s.params.get(Param::FinalAglM));
     let strongest = (0..=100)

@@ -191,11 +191,14 @@ fn seeking_down_to_the_ground_lands_closer_in_wind_than_the_thesis_final_spiral(
         east_mps: 3.0,
         north_mps: 1.0,
     });
+    let mut thesis = Params::defaults();
+    thesis.set(Param::GuideMode, 0.0).unwrap();
     let spiral = fly_setup(Setup {
         wind,
+        params: thesis.clone(),
         ..Setup::default()
     });
-    let mut params = Params::defaults();
+    let mut params = thesis;
     params.set(Param::FinalAglM, 0.0).unwrap();
     let seek = fly_setup(Setup {
         wind,

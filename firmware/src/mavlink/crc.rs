@@ -16,6 +16,8 @@ impl Crc16 {
     }
 
     /// Folds one byte in (the byte-wise form from the MAVLink reference, no table: 0 B of SRAM).
+    /// Never inlined: on the AVR each inlined copy costs ~40 B of flash at some twenty sites.
+    #[inline(never)]
     pub fn push(&mut self, byte: u8) {
         *self = self.with(byte);
     }

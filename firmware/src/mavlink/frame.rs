@@ -54,21 +54,23 @@ impl FrameWriter {
         out: &mut [u8; MAX_SIGNED_FRAME],
     ) -> usize {
         let n = self.frame(msg, INCOMPAT_SIGNED, out);
-        out[n] = link_id;
-        out[n + 1..n + 7].copy_from_slice(&timestamp.to_le_bytes()[..6]);
-        let mut h = sha256::Sha256::new();
-        let signed = |i: usize| if i < 32 { key[i] } else { out[i - 32] };
-        while !h.run(32 + n + 7, signed, 64) {}
-        let sig: [u8; 6] = h.digest();
-        out[n + 7..n + SIGNATURE_LEN].copy_from_slice(&sig);
-        n + SIGNATURE_LEN
+        sign(key, link_id, timestamp, n, out)
     }
 
+    /// The message's own part of a frame: its payload, encoded in place; `seal` does the rest
+    /// (one copy of it, not one per message type: the AVR's flash).
     fn frame<M: Message>(&mut self, msg: &M, incompat: u8, out: &mut [u8]) -> usize {
-        let mut payload = [0u8; MAX_PAYLOAD];
-        msg.encode(&mut payload[..M::LEN]);
-        let mut len = M::LEN;
-        while len > 1 && payload[len - 1] == 0 {
+        msg.encode(&mut out[10..10 + M::LEN]);
+        self.seal(M::ID, M::CRC_EXTRA, M::LEN as u8, incompat, out)
+    }
+
+    /// Header, trimmed payload length and CRC around the `len` payload bytes at `out[10..]`.
+    /// (At most 18 bytes of arguments: on the ATmega2560 the AVR back end reads arguments
+    /// passed on the stack at the wrong offset, see firmware/README.md.)
+    #[inline(never)]
+    fn seal(&mut self, id: u32, crc_extra: u8, len: u8, incompat: u8, out: &mut [u8]) -> usize {
+        let mut len = len as usize;
+        while len > 1 && out[9 + len] == 0 {
             len -= 1;
         }
         out[0] = STX_V2;
@@ -78,15 +80,35 @@ impl FrameWriter {
         out[4] = self.seq;
         out[5] = self.sysid;
         out[6] = self.compid;
-        out[7..10].copy_from_slice(&M::ID.to_le_bytes()[..3]);
-        out[10..10 + len].copy_from_slice(&payload[..len]);
+        out[7..10].copy_from_slice(&id.to_le_bytes()[..3]);
         let mut crc = Crc16::new();
         crc.push_all(&out[1..10 + len]);
-        crc.push(M::CRC_EXTRA);
+        crc.push(crc_extra);
         out[10 + len..12 + len].copy_from_slice(&crc.value().to_le_bytes());
         self.seq = self.seq.wrapping_add(1);
         12 + len
     }
+}
+
+/// Appends the signature to the `n`-byte frame in `out` (link id, timestamp, the first 48 bits
+/// of SHA-256 over key, frame, link id and timestamp) and returns the signed length; one copy,
+/// not one per message type.
+#[inline(never)]
+fn sign(
+    key: &[u8; 32],
+    link_id: u8,
+    timestamp: u64,
+    n: usize,
+    out: &mut [u8; MAX_SIGNED_FRAME],
+) -> usize {
+    out[n] = link_id;
+    out[n + 1..n + 7].copy_from_slice(&timestamp.to_le_bytes()[..6]);
+    let mut h = sha256::Sha256::new();
+    let signed = |i: usize| if i < 32 { key[i] } else { out[i - 32] };
+    while !h.run(32 + n + 7, signed, 64) {}
+    let sig: [u8; 6] = h.digest();
+    out[n + 7..n + SIGNATURE_LEN].copy_from_slice(&sig);
+    n + SIGNATURE_LEN
 }
 
 /// A received frame whose CRC checked out; `payload` is zero-extended past `len`.

@@ -166,6 +166,8 @@ pub fn quick_flight_params() -> Params {
         (Param::DeployAltM, 500.0),
         (Param::DeploySettleS, 1.0),
         (Param::FinalAglM, 0.0),
+        // The thesis's seek law on the target leg: these flights check its steering.
+        (Param::GuideMode, 0.0),
     ] {
         p.set(param, v).expect("within limits");
     }
