@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+pub mod flight;
+
 pub fn shared_data(relative: &str) -> PathBuf {
     let root = std::env::var_os("HOMEWARD_SHARED_DATA")
         .map(PathBuf::from)
