@@ -452,6 +452,7 @@ mod tests {
         let i = PlanInputs::default();
         assert_eq!(param("CAPTURE_M"), Some(i.capture_radius_m));
         assert_eq!(param("FINAL_AGL_M"), Some(i.final_approach_agl_m));
+        assert_eq!(param("GUIDE_MODE"), Some(0.0), "the spiral the aim is for");
         // The last waypoint is the aim: at the final-approach height over the target's
         // ground, not on the target.
         let aim = r.waypoints.last().unwrap();

@@ -85,8 +85,8 @@ pub struct VehiclePlan {
 
 impl Plan {
     /// The plan as the vehicle must hold it: route, target, and the parameters it depends on
-    /// (deployment altitude, capture radius, final-approach height, cut-down if the scenario
-    /// sets one).
+    /// (deployment altitude, capture radius, final-approach height and the spiral it starts,
+    /// cut-down if the scenario sets one).
     pub fn vehicle(&self, s: &Scenario) -> VehiclePlan {
         use homeward_firmware::params::Param;
         let name = |p: Param| p.def().name;
@@ -94,6 +94,10 @@ impl Plan {
         if let Some(p) = &s.parafoil {
             params.push((name(Param::CaptureM), p.capture_radius_m));
             params.push((name(Param::FinalAglM), p.final_approach_agl_m));
+            // The route ends at the spiral's aim, upwind of the target by its drift: terminal
+            // guidance (GUIDE_MODE 1, the firmware's default) would home on the aim instead of
+            // the target, so a plan hands over the thesis's final (issue 11).
+            params.push((name(Param::GuideMode), 0.0));
         }
         if s.ascent.cut_alt_m.is_some() {
             params.push((name(Param::CutAltM), self.prediction.burst_alt_m));

@@ -187,6 +187,7 @@ fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans
             ("DEPLOY_ALT_M", plan.prediction.deploy_alt_m),
             ("CAPTURE_M", p.capture_radius_m),
             ("FINAL_AGL_M", p.final_approach_agl_m),
+            ("GUIDE_MODE", 0.0),
             ("CUT_ALT_M", 20_000.0),
         ]
     );

@@ -245,7 +245,10 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
     assert_eq!(result.read_back.len(), req.waypoints.len());
     assert_eq!(result.target, req.target);
     let names: Vec<&str> = result.params.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["DEPLOY_ALT_M", "CAPTURE_M", "FINAL_AGL_M"]);
+    assert_eq!(
+        names,
+        ["DEPLOY_ALT_M", "CAPTURE_M", "FINAL_AGL_M", "GUIDE_MODE"]
+    );
     assert!(result
         .params
         .iter()

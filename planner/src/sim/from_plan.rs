@@ -126,6 +126,8 @@ pub fn ensemble_from_plan(
     let mut params = Params::defaults();
     params.set(Param::CaptureM, parafoil.capture_radius_m as f32)?;
     params.set(Param::FinalAglM, parafoil.final_approach_agl_m as f32)?;
+    // As `Plan::vehicle` hands it over: the thesis's spiral from the aim.
+    params.set(Param::GuideMode, 0.0)?;
     let scenario = SimScenario {
         airframe,
         frame,
