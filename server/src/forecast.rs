@@ -132,25 +132,42 @@ impl SharedForecast {
 /// How often the server looks for a newer complete run.
 pub const WATCH_EVERY: Duration = Duration::from_secs(5);
 
-/// Swaps in each newer complete run of `wind_dir` as it lands (no restart).
+/// The newest run folder that holds a manifest (complete), with the manifest's time (a run
+/// fetched again gets a new one), without reading its files.
+fn newest_complete(wind_dir: &Path) -> Option<(PathBuf, Option<std::time::SystemTime>)> {
+    runs(wind_dir).into_iter().find_map(|d| {
+        let m = std::fs::metadata(d.join(MANIFEST)).ok()?;
+        Some((d, m.modified().ok()))
+    })
+}
+
+/// Swaps in each newer complete run of `wind_dir` as it lands (no restart). A run is read
+/// once when it appears, not on every look; one that fails is reported once.
 pub async fn watch(wind_dir: PathBuf, forecast: SharedForecast, mut loaded: Option<PathBuf>) {
-    let mut reported: Option<String> = None;
+    let mut tried = loaded.as_ref().and_then(|_| newest_complete(&wind_dir));
     loop {
         tokio::time::sleep(WATCH_EVERY).await;
-        let dir = wind_dir.clone();
-        let Ok((found, errors)) = tokio::task::spawn_blocking(move || newest(&dir)).await else {
+        let Some(newest) = newest_complete(&wind_dir) else {
             continue;
         };
-        if let Some(e) = errors.first().filter(|e| reported.as_ref() != Some(*e)) {
-            tracing::error!(error = %e, "a fetched forecast does not load");
-            reported = Some(e.clone());
+        if tried.as_ref() == Some(&newest) {
+            continue;
         }
-        if let Some((dir, ds)) = found {
-            if loaded.as_ref() != Some(&dir) {
+        tried = Some(newest.clone());
+        let dir = newest.0;
+        let d = dir.clone();
+        match tokio::task::spawn_blocking(move || load_run(&d)).await {
+            Ok(Ok(ds)) => {
                 tracing::info!(run = %ds.run_iso(), path = %dir.display(), "newer forecast loaded");
                 forecast.replace(ds);
                 loaded = Some(dir);
             }
+            Ok(Err(e)) => tracing::error!(
+                error = format!("{e:#}"),
+                kept = ?loaded,
+                "a fetched forecast does not load"
+            ),
+            Err(e) => tracing::error!(error = %e, "forecast loader failed"),
         }
     }
 }
