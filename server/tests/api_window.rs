@@ -109,3 +109,59 @@ async fn without_a_forecast_the_window_says_how_to_get_one() {
         "{msg}"
     );
 }
+
+/// `POST /api/plan` of a `gfs` scenario flies the forecast from the scenario's own launch
+/// time (it used to take the run's reference time, outside any file whose first hour is
+/// later), so each hour of the window can be planned in full.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_plan_on_the_servers_forecast_flies_from_its_launch_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (server, _tracker) = Server::start_with_florida_forecast(dir.path());
+    let plan = |launch: &str| {
+        let scenario = format!(
+            "{}[wind]\nsource = \"file\"\nformat = \"gfs\"\npath = \"server\"\nlaunch_time = \"{launch}\"\n",
+            support::florida_scenario_without_wind()
+        );
+        let (url, token) = (server.url("/api/plan"), server.token());
+        async move {
+            reqwest::Client::new()
+                .post(url)
+                .bearer_auth(token)
+                .json(&json!({ "scenario_toml": scenario }))
+                .send()
+                .await
+                .unwrap()
+        }
+    };
+    let deployment = |doc: &Value| -> (f64, f64) {
+        let f = doc["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["properties"]["kind"] == "deployment")
+            .expect("a deployment point");
+        let c = &f["geometry"]["coordinates"];
+        (c[0].as_f64().unwrap(), c[1].as_f64().unwrap())
+    };
+    // Two hours the window calls GO (an unreachable hour is a 400, as the window says).
+    let evening = plan("2017-04-26T00:00:00Z").await;
+    assert_eq!(evening.status(), 200);
+    let night = plan("2017-04-26T03:00:00Z").await;
+    assert_eq!(night.status(), 200);
+    let (a, b) = (
+        deployment(&evening.json().await.unwrap()),
+        deployment(&night.json().await.unwrap()),
+    );
+    // The two hours' winds differ: so do their deployment points (0.09° apart in the CLI's table).
+    assert!((a.0 - b.0).abs() > 0.05, "{a:?} {b:?}");
+    let outside = plan("2017-04-27T12:00:00Z").await;
+    assert_eq!(outside.status(), 400);
+    let msg: Value = outside.json().await.unwrap();
+    assert!(
+        msg["message"]
+            .as_str()
+            .unwrap()
+            .contains("+36, +39, +42, +45"),
+        "{msg}"
+    );
+}

@@ -50,10 +50,18 @@ pub(super) fn load(
                     "scenario_toml: the wind source is gfs but the server has no dataset (start homeward with --wind FILE.grib2)",
                 ));
             };
-            Box::new(
-                ds.from_launch(ds.gfs.run_unix_s())
-                    .ok_or_else(|| ApiError::bad_request("no GFS data"))?,
-            )
+            // The scenario's launch time places it in the forecast; without one, the run's
+            // first hour.
+            let first_hour = ds.valid_unix_s().0;
+            let launch = scenario.launch_unix_s().unwrap_or(first_hour);
+            Box::new(ds.from_launch(launch).ok_or_else(|| {
+                ApiError::bad_request(format!(
+                    "scenario_toml: launch {} is outside the forecast {}: {}",
+                    crate::window::iso(launch),
+                    ds.source,
+                    crate::window::coverage(&ds.gfs)
+                ))
+            })?)
         }
         Some((path, format)) => {
             let Some(text) = &req.wind_file else {
