@@ -266,6 +266,21 @@ pub fn app() -> Html {
         });
     }
 
+    // The server's plan of a clicked launch-window hour replaces the browser's on the map.
+    {
+        let shared = shared.clone();
+        let (launch, units) = (
+            (ui.inputs.launch_lat_deg, ui.inputs.launch_lon_deg),
+            ui.units,
+        );
+        use_effect_with(ui.window.plan.clone(), move |p| {
+            if let (Some((launch_ms, view)), Some(m)) = (p, shared.borrow_mut().map.as_mut()) {
+                m.set_plan(view, launch, *launch_ms, units);
+                m.fit_plan();
+            }
+        });
+    }
+
     // Follow the payload; theme; alert sounds; the chase car's position.
     {
         let shared = shared.clone();

@@ -213,3 +213,50 @@ pub fn plan_window(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
         }
     });
 }
+
+/// Plans one launch hour of the window on the server's forecast (the browser has only its
+/// own wind source) and shows that plan.
+pub fn plan_window_hour(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>, launch_ms: i64) {
+    let Some(token) = ensure_token(ui, dispatch) else {
+        return;
+    };
+    let mut scenario = ui.inputs.scenario();
+    scenario.wind = homeward_planner::scenario::WindSpec::File {
+        path: "server forecast".into(),
+        format: homeward_planner::scenario::WindFormat::Gfs,
+        hours_after_run: None,
+        launch_time: Some(
+            js_sys::Date::new(&(launch_ms as f64).into())
+                .to_iso_string()
+                .into(),
+        ),
+    };
+    let scenario_toml = match toml::to_string(&scenario) {
+        Ok(t) => t,
+        Err(e) => {
+            dispatch.dispatch(Action::WindowFailed(format!(
+                "cannot write the scenario: {e}"
+            )));
+            return;
+        }
+    };
+    let request = PlanRequest {
+        scenario_toml,
+        wind_file: None,
+        flight_id: None,
+    };
+    let target = (ui.inputs.target_lat_deg, ui.inputs.target_lon_deg);
+    let dispatch = dispatch.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        match api::plan(&request, &token).await {
+            Ok(geojson) => {
+                let view = crate::geojson::plan_view(&geojson, target);
+                dispatch.dispatch(Action::WindowPlan(launch_ms, std::rc::Rc::new(view)));
+            }
+            Err(e) => {
+                let m = failed(e, &dispatch);
+                dispatch.dispatch(Action::WindowFailed(format!("plan of that hour: {m}")));
+            }
+        }
+    });
+}

@@ -156,6 +156,8 @@ pub struct LaunchWindow {
     pub result: Option<homeward_wire::WindowResult>,
     /// Launch hours asked for, from the launch time on.
     pub hours: u32,
+    /// The server's plan of the hour last clicked, as shown on the map (launch ms, plan).
+    pub plan: Option<(i64, Rc<PlanView>)>,
 }
 
 /// A flight counts as live while fixes arrived within this long, ms.
@@ -356,6 +358,8 @@ pub enum Action {
     /// A launch-window job started on the server.
     WindowStarted(i64),
     WindowHours(u32),
+    /// The server planned a window hour on its forecast: show that plan.
+    WindowPlan(i64, Rc<PlanView>),
     /// The window job as last read from the server.
     WindowProgress(JobProgress),
     WindowFailed(String),
@@ -620,6 +624,10 @@ impl Reducible for Ui {
                 };
             }
             Action::WindowHours(h) => s.window.hours = h.clamp(1, 168),
+            Action::WindowPlan(launch_ms, p) => {
+                s.plan = p.clone();
+                s.window.plan = Some((launch_ms, p));
+            }
             Action::WindowProgress(j) => {
                 if s.window.job_id == Some(j.job_id) {
                     s.window.running = !j.state.is_finished();

@@ -1,6 +1,7 @@
 //! The launch-window panel in headless Chromium: the console's scenario, moved under the
 //! real GFS sample the server loaded (`--wind`), planned at every launch hour on the server;
-//! one bar per hour, coloured by reachability; a click makes that hour the launch time.
+//! one bar per hour, coloured by reachability; a click makes that hour the launch time and
+//! shows the server's plan of it.
 
 mod support;
 
@@ -90,5 +91,26 @@ async fn the_window_panel_plans_the_hours_and_a_click_loads_one() {
         |v| v == "2017-04-26T00:00",
     )
     .await;
+    // ... and the map and the summary show the server's plan of that hour on its forecast.
+    let summary = wait_until(
+        Duration::from_secs(30),
+        "the server's plan of the clicked hour",
+        || {
+            browser.js(
+                "const s = document.getElementById('plan-summary'); \
+                 return { source: s.dataset.source, waypoints: +s.dataset.waypoints, text: s.textContent };",
+            )
+        },
+        |v| v["source"] == "server" && v["waypoints"].as_u64().unwrap_or(0) > 0,
+    )
+    .await;
+    assert!(
+        summary["text"]
+            .as_str()
+            .unwrap_or_default()
+            .contains("guided miss"),
+        "{summary}"
+    );
+    browser.screenshot("launch_window_hour.png").await;
     browser.close().await;
 }

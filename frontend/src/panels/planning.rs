@@ -10,7 +10,7 @@ use yew::prelude::*;
 
 use super::inputs::{checked, selected, SyncedInput, SyncedTextArea};
 use crate::plan_inputs::{self as plan, PlanInputs};
-use crate::requests::{check_with_server, plan_window};
+use crate::requests::{check_with_server, plan_window, plan_window_hour};
 use crate::state::{Action, ClickMode, Ui};
 use crate::units::{self, Quantity as Kind};
 
@@ -204,13 +204,23 @@ fn summary(ui: &Ui) -> Html {
     let u = ui.units;
     let count = |kind: RegionKind| p.regions.iter().filter(|r| r.kind == kind).count();
     let times = crate::telemetry::planned_times(ui.inputs.launch_time_ms, p.burst_s, p.landing_s);
+    let from_server = ui
+        .window
+        .plan
+        .as_ref()
+        .is_some_and(|(_, w)| Rc::ptr_eq(w, p));
     html! {
         <div id="plan-summary" class="summary"
             data-landing-regions={count(RegionKind::Landing).to_string()}
             data-corridors={count(RegionKind::Corridor).to_string()}
             data-waypoints={p.waypoints.len().to_string()}
+            data-source={if from_server { "server" } else { "browser" }}
             data-compute-ms={format!("{:.1}", ui.plan_ms)}>
-            <div>{ format!("replanned in the browser in {:.0} ms", ui.plan_ms) }</div>
+            if from_server {
+                <div id="plan-source">{"planned by the server on its forecast (launch window)"}</div>
+            } else {
+                <div>{ format!("replanned in the browser in {:.0} ms", ui.plan_ms) }</div>
+            }
             if let Some(l) = times.landing_ms {
                 <div id="plan-times">{ format!("burst {}, landing {}, flight {}",
                     times.burst_ms.map(units::clock_utc).unwrap_or_else(|| "–".into()),
@@ -381,11 +391,13 @@ fn launch_window(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
             "window-hour no-go"
         };
         let launch_ms = e.launch_unix_s * 1000;
-        let d = dispatch.clone();
+        let (ui, d) = (ui.clone(), dispatch.clone());
         let onclick = Callback::from(move |_| {
             d.dispatch(Action::Edit(Rc::new(move |i: &mut PlanInputs| {
                 i.launch_time_ms = launch_ms
             })));
+            // The browser replans with its own winds; the server's plan of the hour follows.
+            plan_window_hour(&ui, &d, launch_ms);
         });
         let margin = e.margin_m.map_or("no region".to_string(), |m| {
             format!("{:+.1} km", m / 1000.0)
