@@ -3,6 +3,10 @@
 //! own prediction (ascent, burst, free fall, deployment) through the 4-D field, the robust
 //! landing region of its controlled descent, and — when the target is inside it — the
 //! nominal guided plan's miss.
+//!
+//! The robust region is the scenario's own uncertainty set (the thesis's ±5 mph / ±10°, or
+//! the team's). GEFS ensemble members would be the better set, but no GEFS data is fetched:
+//! `homeward wind fetch` brings the deterministic GFS only.
 
 use serde::Serialize;
 
