@@ -190,13 +190,21 @@ pub fn fetch(req: &FetchRequest) -> anyhow::Result<Fetched> {
             k + 1,
             req.hours.len()
         );
-        if path.exists() && check_file(&std::fs::read(&path)?, run, hour).is_ok() {
-            out.kept += 1;
-        } else {
-            download(&client, &url(req, run, hour), &path, run, hour, &label)?;
-            out.downloaded += 1;
-        }
-        let bytes = std::fs::read(&path)?;
+        // An hour already here and whole is kept; its bytes are read once, for the manifest too.
+        let kept = std::fs::read(&path)
+            .ok()
+            .filter(|b| check_file(b, run, hour).is_ok());
+        let bytes = match kept {
+            Some(b) => {
+                out.kept += 1;
+                b
+            }
+            None => {
+                download(&client, &url(req, run, hour), &path, run, hour, &label)?;
+                out.downloaded += 1;
+                std::fs::read(&path)?
+            }
+        };
         out.bytes += bytes.len() as u64;
         files.push(ManifestFile {
             name,

@@ -58,10 +58,7 @@ impl Dataset {
 
     /// The model run time, ISO 8601 (Tawhiri's `dataset`).
     pub fn run_iso(&self) -> String {
-        chrono::DateTime::from_timestamp(self.gfs.run_unix_s(), 0)
-            .unwrap_or_default()
-            .format("%Y-%m-%dT%H:%M:%SZ")
-            .to_string()
+        crate::window::iso(self.gfs.run_unix_s())
     }
 
     /// A view of the dataset whose time 0 is `launch_unix_s`; `None` when the launch is
