@@ -53,6 +53,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         health: Health::default(),
         flight: CurrentFlight::default(),
         latest_status: Default::default(),
+        data_dir: cfg.data_dir.clone(),
     };
 
     // With no source at all, the demo flight provides both links through pseudo-terminals.

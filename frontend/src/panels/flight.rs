@@ -1,6 +1,7 @@
 //! The flight panel: the numbers a flight director watches, link health, the autopilot's
 //! servo output, and the altitude and wind charts.
 
+use homeward_wire::StoreState;
 use yew::prelude::*;
 
 use super::chart_view::{altitude_chart, wind_chart};
@@ -62,6 +63,12 @@ pub fn view(ui: &Ui) -> Html {
                         <td title="records / bad checksum / malformed / reconnects">
                             { format!("{} rec, {} bad, {} junk, {} reconn", l.records, l.bad_checksum, l.malformed, l.reconnects) }
                         </td>
+                        // The store refusing writes: the records wait in the server's spool, or are lost.
+                        if l.store != StoreState::Ok {
+                            <td class="store-down" title={l.store_error.clone().unwrap_or_default()}>
+                                { format!("store {}: {} waiting, {} lost", l.store.as_str(), l.spooled_records, l.dropped_records) }
+                            </td>
+                        }
                     </tr>
                 }) }
             </table>

@@ -16,7 +16,7 @@ use homeward_wire::{Fix, Phase, Source};
 pub use codec::{Codec, CodecCounters};
 
 /// The part of an autopilot status message that is kept per sample.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StatusSample {
     pub time_ms: i64,
     pub phase: Phase,
@@ -28,7 +28,7 @@ pub struct StatusSample {
 }
 
 /// Something decoded from a raw record.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Observation {
     /// A fix of the link's own source, the one the link is named after (the tracker, the
     /// autopilot, the chase car's NMEA receiver).
@@ -58,8 +58,9 @@ impl Observation {
     }
 }
 
-/// One raw record as it came off a link, with what was decoded from it.
-#[derive(Debug, Clone)]
+/// One raw record as it came off a link, with what was decoded from it (serialisable: the
+/// link's spool keeps records the store refused in a side file).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Ingested {
     pub received_at_ms: i64,
     pub data: Vec<u8>,

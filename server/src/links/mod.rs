@@ -8,6 +8,7 @@ pub mod health;
 pub mod runner;
 pub mod serial;
 pub mod sources;
+pub mod spool;
 pub mod transport;
 
 use std::sync::Arc;

@@ -9,6 +9,7 @@ use tokio::sync::mpsc;
 use tracing::{info, warn};
 
 use super::health::Health;
+use super::spool::Spool;
 use super::transport::{Opened, Transport};
 use super::CurrentFlight;
 use crate::decode::{Codec, Ingested};
@@ -19,6 +20,11 @@ const BACKOFF_MIN: Duration = Duration::from_millis(200);
 const BACKOFF_MAX: Duration = Duration::from_secs(5);
 /// Longest wait for more bytes before a read is stored.
 const COALESCE: Duration = Duration::from_millis(2);
+/// How often a link whose store refused records tries again while nothing arrives.
+const RETRY: Duration = Duration::from_secs(1);
+/// Longest a link stops reading to store its spool; the rest waits for the next turn, so a
+/// long backlog never lets a device's buffer overflow.
+const DRAIN_BUDGET: Duration = Duration::from_millis(250);
 
 fn closed() -> std::io::Error {
     std::io::Error::new(std::io::ErrorKind::UnexpectedEof, "device closed")
@@ -33,6 +39,8 @@ pub struct LinkContext {
     pub flight: CurrentFlight,
     /// Where the autopilot link keeps the vehicle's latest status.
     pub latest_status: super::autopilot::LatestStatus,
+    /// The data folder, where each link's spool keeps what the store refused.
+    pub data_dir: std::path::PathBuf,
 }
 
 /// Runs one link forever. Bytes from `outgoing` are written to the device (the autopilot
@@ -56,8 +64,11 @@ pub async fn run<C: Codec>(
             warn!(link, error = %e, "cannot read when the link last delivered");
             None
         });
-    ctx.health
-        .update(&ctx.hub, link, |h| h.device = spec.to_string());
+    let mut spool = Spool::open(&ctx.data_dir, link);
+    ctx.health.update(&ctx.hub, link, |h| {
+        h.device = spec.to_string();
+        spool.report(h);
+    });
     loop {
         match spec.open().await {
             Ok(port) => {
@@ -77,15 +88,18 @@ pub async fn run<C: Codec>(
                 let err = match port {
                     Opened::Stream(s) => {
                         let idle = spec.idle_timeout();
-                        pump(link, s, idle, &mut codec, &ctx, outgoing.as_mut()).await
+                        let out = outgoing.as_mut();
+                        pump(link, s, idle, &mut codec, &ctx, &mut spool, out).await
                     }
-                    Opened::Datagrams(sock) => pump_datagrams(link, sock, &mut codec, &ctx).await,
+                    Opened::Datagrams(sock) => {
+                        pump_datagrams(link, sock, &mut codec, &ctx, &mut spool).await
+                    }
                 };
                 warn!(link, device = %spec, error = %err, "link lost");
                 let now = now_ms();
                 let mut rest = Vec::new();
                 codec.flush(now, &mut rest);
-                store_and_publish(link, &ctx, rest).await;
+                store_and_publish(link, &ctx, &mut spool, rest).await;
                 lost_at_ms = Some(now);
                 ctx.health.update(&ctx.hub, link, |h| h.connected = false);
             }
@@ -128,19 +142,27 @@ async fn pump_datagrams<C: Codec>(
     sock: tokio::net::UdpSocket,
     codec: &mut C,
     ctx: &LinkContext,
+    spool: &mut Spool,
 ) -> std::io::Error {
     let mut buf = vec![0u8; 64 * 1024];
     loop {
-        let n = match sock.recv_from(&mut buf).await {
-            Ok((n, _)) => n,
-            Err(e) => return e,
+        let waiting = !spool.is_empty();
+        let n = tokio::select! {
+            got = sock.recv_from(&mut buf) => match got {
+                Ok((n, _)) => n,
+                Err(e) => return e,
+            },
+            _ = tokio::time::sleep(RETRY), if waiting => {
+                drain(link, ctx, spool).await;
+                continue;
+            }
         };
         let now = now_ms();
         let mut batch = Vec::new();
         codec.feed(&buf[..n], now, &mut batch);
         codec.flush(now, &mut batch);
         update_health(ctx, link, codec, now);
-        store_and_publish(link, ctx, batch).await;
+        store_and_publish(link, ctx, spool, batch).await;
     }
 }
 
@@ -151,6 +173,7 @@ async fn pump<C: Codec, S: AsyncRead + AsyncWrite>(
     idle: Option<Duration>,
     codec: &mut C,
     ctx: &LinkContext,
+    spool: &mut Spool,
     mut outgoing: Option<&mut mpsc::Receiver<Vec<u8>>>,
 ) -> std::io::Error {
     let (mut rd, mut wr) = tokio::io::split(port);
@@ -175,7 +198,9 @@ async fn pump<C: Codec, S: AsyncRead + AsyncWrite>(
                 None => rd.read(&mut buf).await,
             }
         };
+        let waiting = !spool.is_empty();
         tokio::select! {
+            _ = tokio::time::sleep(RETRY), if waiting => drain(link, ctx, spool).await,
             n = read => {
                 let mut n = match n {
                     Ok(0) => return closed(),
@@ -204,7 +229,7 @@ async fn pump<C: Codec, S: AsyncRead + AsyncWrite>(
                 let mut batch = Vec::new();
                 codec.feed(&buf[..n], now, &mut batch);
                 update_health(ctx, link, codec, now);
-                store_and_publish(link, ctx, batch).await;
+                store_and_publish(link, ctx, spool, batch).await;
                 if let Some(e) = failure {
                     return e;
                 }
@@ -220,33 +245,132 @@ async fn pump<C: Codec, S: AsyncRead + AsyncWrite>(
     }
 }
 
-/// Stores a batch (raw first) and publishes what it held. A store failure is logged and the
-/// batch retried once; the link keeps running.
-async fn store_and_publish(link: &'static str, ctx: &LinkContext, batch: Vec<Ingested>) {
+/// Stores a batch (raw first) and publishes what it held. A batch the store refuses (or any
+/// batch while earlier ones wait) goes to the link's spool: its fixes and statuses are
+/// published at once all the same, and the spool is stored first when the store takes
+/// writes again (issue 16 item 3).
+async fn store_and_publish(
+    link: &'static str,
+    ctx: &LinkContext,
+    spool: &mut Spool,
+    batch: Vec<Ingested>,
+) {
     if batch.is_empty() {
         return;
     }
-    let now = batch[0].received_at_ms;
-    let flight_id = match ctx.flight.get_or_start(&ctx.store, now).await {
-        Ok(id) => id,
-        Err(e) => {
-            tracing::error!(link, error = %e, "cannot choose a flight; records not stored");
-            return;
-        }
-    };
-    let stored = match ctx.store.ingest(flight_id, link, batch.clone()).await {
-        Ok(s) => s,
-        Err(e) => {
-            warn!(link, error = %e, "store failed, retrying once");
-            match ctx.store.ingest(flight_id, link, batch).await {
-                Ok(s) => s,
-                Err(e) => {
-                    tracing::error!(link, error = %e, "records lost: the flight store refused them");
-                    return;
+    if !spool.is_empty() {
+        drain(link, ctx, spool).await;
+    }
+    let error = if spool.is_empty() {
+        match store_batch(link, ctx, batch.clone()).await {
+            Ok((flight_id, stored)) => {
+                if let Some(last) = stored.statuses.last() {
+                    ctx.latest_status.set(last.clone());
                 }
+                publish(&ctx.hub, flight_id, stored);
+                return;
+            }
+            Err(e) => {
+                tracing::error!(link, error = %e, "the flight store refused records: spooling them");
+                format!("{e:#}")
             }
         }
+    } else {
+        spool.health().store_error.unwrap_or_default()
     };
+    publish_unstored(link, ctx, &batch).await;
+    spool.push(batch, error, now_ms());
+    ctx.health.update(&ctx.hub, link, |h| spool.report(h));
+}
+
+/// Chooses the flight and stores one batch.
+async fn store_batch(
+    link: &str,
+    ctx: &LinkContext,
+    batch: Vec<Ingested>,
+) -> anyhow::Result<(i64, Stored)> {
+    let flight_id = ctx
+        .flight
+        .get_or_start(&ctx.store, batch[0].received_at_ms)
+        .await?;
+    Ok((flight_id, ctx.store.ingest(flight_id, link, batch).await?))
+}
+
+/// Stores what the spool holds, oldest first, until it is empty or the store refuses again;
+/// publishes the events stored (fixes and statuses went out when they arrived) and, when the
+/// spool empties, records the outage as a flight event.
+async fn drain(link: &'static str, ctx: &LinkContext, spool: &mut Spool) {
+    let since_ms = spool.outage_since_ms;
+    let started = std::time::Instant::now();
+    while started.elapsed() < DRAIN_BUDGET {
+        let Some(batch) = spool.front() else { break };
+        let batch = batch.clone();
+        match store_batch(link, ctx, batch).await {
+            Ok((_, stored)) => {
+                spool.pop_front();
+                for event in stored.events {
+                    ctx.hub.publish(&LiveMessage::Event { event });
+                }
+            }
+            Err(e) => {
+                spool.still_failing(format!("{e:#}"));
+                break;
+            }
+        }
+    }
+    if spool.is_empty() {
+        let dropped = spool.health().dropped_records;
+        info!(
+            link,
+            dropped, "the flight store takes writes again; spool stored"
+        );
+        let outage = match since_ms {
+            Some(t) => format!(
+                "the flight store refused writes for {:.0} s",
+                (now_ms() - t) as f64 / 1000.0
+            ),
+            None => "an earlier run could not store everything".into(),
+        };
+        let msg = format!(
+            "{link}: {outage}; the spool kept the records and they are stored ({} lost in all)",
+            dropped
+        );
+        if let Some(flight_id) = ctx.flight.get().await {
+            match ctx
+                .store
+                .add_event(flight_id, now_ms(), "store_recovered", &msg)
+                .await
+            {
+                Ok(event) => ctx.hub.publish(&LiveMessage::Event { event }),
+                Err(e) => warn!(error = %e, "cannot record the store's recovery"),
+            }
+        }
+    }
+    ctx.health.update(&ctx.hub, link, |h| spool.report(h));
+}
+
+/// Publishes the fixes and statuses of a batch the store did not take yet, for the flight
+/// in progress (none yet: nothing to show them on).
+async fn publish_unstored(link: &str, ctx: &LinkContext, batch: &[Ingested]) {
+    let Some(flight_id) = ctx.flight.get().await else {
+        return;
+    };
+    let own = link.parse::<homeward_wire::Source>().ok();
+    let mut stored = Stored::default();
+    for obs in batch.iter().flat_map(|r| r.observations.iter()) {
+        match obs {
+            crate::decode::Observation::Fix(fix) => {
+                if let Some(source) = &own {
+                    stored.fixes.push((source.clone(), fix.clone()));
+                }
+            }
+            crate::decode::Observation::PayloadFix { source, fix } => {
+                stored.fixes.push((source.clone(), fix.clone()))
+            }
+            crate::decode::Observation::Status(s) => stored.statuses.push(s.clone()),
+            crate::decode::Observation::Event { .. } => {}
+        }
+    }
     if let Some(last) = stored.statuses.last() {
         ctx.latest_status.set(last.clone());
     }

@@ -107,6 +107,47 @@ pub struct LinkHealth {
     /// reason: `bad_position`, `minutes_out_of_range`, `altitude_out_of_range`, ...
     #[serde(default)]
     pub rejected: std::collections::BTreeMap<String, u64>,
+    /// Whether what this link receives reaches the flight store (issue 16 item 3); records
+    /// the store refuses wait in a bounded spool (memory, then a side file) and are retried.
+    #[serde(default)]
+    pub store: StoreState,
+    /// Records waiting in the spool to be stored: in memory and in its side file.
+    #[serde(default)]
+    pub spooled_records: u64,
+    /// Bytes the spool's side file holds.
+    #[serde(default)]
+    pub spool_file_bytes: u64,
+    /// Records lost because the spool was full too (or its file could not be written).
+    #[serde(default)]
+    pub dropped_records: u64,
+    /// Why the store last refused a batch, while it does.
+    #[serde(default)]
+    pub store_error: Option<String>,
+}
+
+/// Whether a link's records reach the flight store; records the store refuses are never
+/// dropped unsaid.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum StoreState {
+    /// Every record is stored.
+    #[default]
+    Ok,
+    /// The store refuses writes (a full disk, a failed file): records wait in the spool.
+    Spooling,
+    /// The spool is full too: records are being lost (`dropped_records` says how many).
+    Dropping,
+}
+
+impl StoreState {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StoreState::Ok => "ok",
+            StoreState::Spooling => "spooling",
+            StoreState::Dropping => "dropping",
+        }
+    }
 }
 
 /// Progress of a background job.
