@@ -147,9 +147,32 @@ fn expire(t: &mut HashMap<i64, Entry>, now: Instant) {
     }
 }
 
+/// The unwind that ends a cancelled job from inside a computation it does not own (see
+/// [`Job::stop_if_cancelled`]).
+struct Cancelled;
+
 impl Job {
     pub fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// Ends the computation [`Job::run_cancellable`] runs, at once, when the job was
+    /// cancelled: for a library loop that has no cancel check of its own (the 6-DOF run),
+    /// called from a callback it makes each step.
+    pub fn stop_if_cancelled(&self) {
+        if self.cancelled() {
+            std::panic::resume_unwind(Box::new(Cancelled));
+        }
+    }
+
+    /// Runs `f`; `None` when [`Job::stop_if_cancelled`] stopped it. Any other panic goes on.
+    /// (`resume_unwind` skips the panic hook: a cancel prints nothing.)
+    pub fn run_cancellable<T>(&self, f: impl FnOnce() -> T) -> Option<T> {
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+            Ok(v) => Some(v),
+            Err(payload) if payload.is::<Cancelled>() => None,
+            Err(payload) => std::panic::resume_unwind(payload),
+        }
     }
 
     pub fn report(

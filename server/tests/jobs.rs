@@ -1,5 +1,5 @@
 //! Background jobs over the API: a Monte Carlo ensemble reports progress over the WebSocket
-//! and ends with its CEP figures; a long one can be cancelled.
+//! and ends with its CEP figures; a long one (Monte Carlo or 6-DOF) can be cancelled.
 
 mod support;
 
@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use futures_util::StreamExt;
 use homeward_wire::{ApiError, JobProgress, JobState, LiveMessage};
-use support::{repo_root, FakeSerial, Server};
+use support::{repo_root, wait_until, FakeSerial, Server};
 
 /// Starts a job with the token and returns its first progress (202 Accepted).
 async fn start(server: &Server, url: &str, body: &serde_json::Value) -> JobProgress {
@@ -313,6 +313,57 @@ async fn simulate_inputs_that_could_not_end_or_mean_nothing_are_refused() {
         let msg = e["message"].as_str().unwrap();
         assert!(msg.contains(field), "{body}: {msg}");
     }
+}
+
+/// CPU seconds the process has used (user + system), from /proc.
+fn cpu_s(pid: u32) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    // Fields after the command name (which is in parentheses): utime and stime are 14 and 15.
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
+    ticks
+        / nix::unistd::sysconf(nix::unistd::SysconfVar::CLK_TCK)
+            .unwrap()
+            .unwrap() as f64
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_cancelled_simulate_job_stops_computing_at_once_and_a_running_one_reports_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    // The longest run accepted: 2e6 steps, tens of seconds of a core.
+    let body = serde_json::json!({ "airframe": "navion", "step_s": 0.001, "duration_s": 2000 });
+    let job = start(&server, &server.url("/api/jobs/simulate"), &body).await;
+    let running = wait_until(
+        Duration::from_secs(30),
+        "progress reported",
+        || async {
+            server
+                .get_json::<JobProgress>(&format!("/api/jobs/{}", job.job_id))
+                .await
+        },
+        |j| j.as_ref().is_some_and(|j| j.progress > 0.0),
+    )
+    .await
+    .unwrap();
+    assert_eq!(running.state, JobState::Running, "{}", running.message);
+    let resp = reqwest::Client::new()
+        .delete(server.url(&format!("/api/jobs/{}", job.job_id)))
+        .bearer_auth(server.token())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 202);
+    let ended = until_ended(&server, job.job_id, Duration::from_secs(2)).await;
+    assert_eq!(ended.state, JobState::Cancelled);
+    // The core is free: the server idles.
+    let pid = server.child.id();
+    let before = cpu_s(pid);
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    let used = cpu_s(pid) - before;
+    assert!(used < 0.3, "{used:.2} CPU s in 2 s after the cancel");
 }
 
 #[tokio::test(flavor = "multi_thread")]

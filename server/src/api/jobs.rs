@@ -155,6 +155,38 @@ async fn montecarlo(
     Ok((StatusCode::ACCEPTED, Json(first)))
 }
 
+/// The wind a simulate job flies in (calm), asked every step: reports progress every 2 % of
+/// the run and stops the run when the job is cancelled.
+struct JobWind<'a> {
+    inner: homeward_planner::wind::ConstantWind,
+    job: &'a crate::jobs::Job,
+    duration_s: f64,
+    reported: std::cell::Cell<f64>,
+}
+
+impl homeward_planner::wind::WindField for JobWind<'_> {
+    fn wind_at(
+        &self,
+        t_s: f64,
+        lat_deg: f64,
+        lon_deg: f64,
+        alt_m: f64,
+    ) -> homeward_planner::wind::Wind {
+        self.job.stop_if_cancelled();
+        let done = (t_s / self.duration_s).clamp(0.0, 1.0);
+        if done - self.reported.get() >= 0.02 {
+            self.reported.set(done);
+            self.job.report(
+                JobState::Running,
+                done,
+                format!("{t_s:.0} of {:.0} s simulated", self.duration_s),
+                None,
+            );
+        }
+        self.inner.wind_at(t_s, lat_deg, lon_deg, alt_m)
+    }
+}
+
 /// Longest 6-DOF run the API accepts, simulated seconds.
 const MAX_SIMULATE_S: f64 = 3600.0;
 /// Shortest integration step accepted, s: below it the run is all rounding error.
@@ -208,7 +240,6 @@ async fn simulate(
         simulate_csv, ControlPulse, InitialCondition, SimulateRequest,
     };
     use homeward_planner::sim::{Airframe, SixDofOptions};
-    use homeward_planner::wind::ConstantWind;
 
     if !(req.duration_s > 0.0 && req.duration_s <= MAX_SIMULATE_S) {
         return Err(ApiError::bad_request(format!(
@@ -277,13 +308,17 @@ async fn simulate(
         .get(job.id)
         .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
     tokio::task::spawn_blocking(move || {
-        // The run is bounded by MAX_SIMULATE_STEPS (seconds of one core); a cancel that came
-        // meanwhile discards its result.
-        match simulate_csv(&airframe, &sim, &ConstantWind::default()) {
-            Ok(_) if job.cancelled() => {
-                job.report(JobState::Cancelled, 0.0, "cancelled".into(), None)
-            }
-            Ok(csv) => {
+        // The run (at most MAX_SIMULATE_STEPS) asks the wind every step: that is where it
+        // reports progress and stops when cancelled.
+        let wind = JobWind {
+            inner: Default::default(),
+            job: &job,
+            duration_s: sim.duration_s,
+            reported: std::cell::Cell::new(0.0),
+        };
+        match job.run_cancellable(|| simulate_csv(&airframe, &sim, &wind)) {
+            None => job.report(JobState::Cancelled, 0.0, "cancelled".into(), None),
+            Some(Ok(csv)) => {
                 let rows = csv.lines().count().saturating_sub(1);
                 job.report(
                     JobState::Done,
@@ -292,7 +327,7 @@ async fn simulate(
                     Some(serde_json::json!({ "csv": csv })),
                 )
             }
-            Err(e) => job.report(
+            Some(Err(e)) => job.report(
                 JobState::Failed,
                 0.0,
                 format!("no initial condition: {e:?}"),
