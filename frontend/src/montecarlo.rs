@@ -54,6 +54,8 @@ pub fn landing_scatter(
 ) -> Result<Scatter, String> {
     let wind = profile(inputs.wind_format, &inputs.wind_text)?;
     let mut s = SimScenario::thesis();
+    // The panel's airframe, whose trim the plan flew.
+    s.airframe = inputs.parafoil().airframe().map_err(|e| e.to_string())?;
     s.frame = LocalFrame::new(inputs.target_lat_deg, inputs.target_lon_deg);
     s.ground_alt_m = inputs.target_alt_m;
     s.deploy_alt_m = deploy_alt_m;

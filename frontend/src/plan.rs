@@ -266,10 +266,8 @@ fn fly_moved_waypoints(
             alt_m: w.alt_m,
         })
         .collect();
-    let canopy = homeward_planner::canopy::CanopyPerformance {
-        airspeed_mps: inputs.airspeed_mps,
-        sink_mps: inputs.sink_mps,
-        density_scaled: true,
+    let Ok(canopy) = inputs.parafoil().canopy() else {
+        return;
     };
     let steering = Steering::Waypoints {
         points,
@@ -277,7 +275,7 @@ fn fly_moved_waypoints(
     };
     let stages = [
         Stage::parafoil(canopy, steering, ground + inputs.final_approach_agl_m),
-        Stage::final_approach(inputs.sink_mps, ground),
+        Stage::final_approach(canopy.sink_mps, ground),
     ];
     match predict(deploy, &stages, wind) {
         Ok(t) => {
@@ -365,9 +363,11 @@ mod tests {
             target_lon_deg: -103.20,
             ..PlanInputs::default()
         });
+        // The last of each kind: the stage nearest the ground, where the target matters.
         let pick = |v: &PlanView, kind| {
             v.regions
                 .iter()
+                .rev()
                 .find(|r| r.kind == kind && !r.robust)
                 .map(|r| r.ring.clone())
         };
@@ -436,9 +436,14 @@ mod tests {
         assert_eq!(moved.waypoints[1].lat_deg, w.lat_deg + 0.02);
         assert_eq!(moved.regions, plain.regions);
         assert_ne!(moved.guided, plain.guided);
-        // The guided path now reaches further north.
-        let north = |v: &PlanView| v.guided.iter().map(|p| p.0).fold(f64::MIN, f64::max);
-        assert!(north(&moved) > north(&plain));
+        // The guided path now passes nearer the moved waypoint.
+        let nearest = |v: &PlanView| {
+            v.guided
+                .iter()
+                .map(|p| (p.0 - (w.lat_deg + 0.02)).hypot(p.1 - w.lon_deg))
+                .fold(f64::MAX, f64::min)
+        };
+        assert!(nearest(&moved) < nearest(&plain));
     }
 
     #[test]

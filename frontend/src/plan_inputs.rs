@@ -8,6 +8,7 @@ use homeward_planner::scenario::{
     Ascent, DeployAlt, FreeFallSpec, ParachuteSpec, ParafoilSpec, PlanSpec, Scenario, WindFormat,
     WindSpec,
 };
+use homeward_planner::sim::airframe::DEFAULT_AIRFRAME;
 
 /// The planner's example winds (planner/scenarios/example.toml) in the table text form,
 /// so the panel opens on a scenario whose target is reachable.
@@ -36,9 +37,9 @@ pub struct PlanInputs {
     pub mass_kg: f64,
     pub drag_coefficient: f64,
     pub area_m2: f64,
-    /// Sea-level airspeed and sink of the parafoil.
-    pub airspeed_mps: f64,
-    pub sink_mps: f64,
+    /// The parafoil's airframe (a shipped name): its trim gives the planner's speeds and
+    /// the Monte Carlo flies it.
+    pub airframe: String,
     /// `None`: automatic (thesis App. B).
     pub deploy_alt_m: Option<f64>,
     pub capture_radius_m: f64,
@@ -71,8 +72,7 @@ impl Default for PlanInputs {
             mass_kg: 5.0,
             drag_coefficient: 0.8,
             area_m2: 0.0465,
-            airspeed_mps: 9.0,
-            sink_mps: 3.0,
+            airframe: DEFAULT_AIRFRAME.to_string(),
             deploy_alt_m: None,
             capture_radius_m: 15.24,
             final_approach_agl_m: 304.8,
@@ -135,17 +135,7 @@ impl PlanInputs {
                 drag_coefficient: self.drag_coefficient,
                 area_m2: self.area_m2,
             }),
-            parafoil: Some(ParafoilSpec {
-                airspeed_mps: self.airspeed_mps,
-                sink_mps: self.sink_mps,
-                density_scaled: true,
-                deploy_alt_m: match self.deploy_alt_m {
-                    Some(m) => DeployAlt::Metres(m),
-                    None => DeployAlt::Word("auto".into()),
-                },
-                capture_radius_m: self.capture_radius_m,
-                final_approach_agl_m: self.final_approach_agl_m,
-            }),
+            parafoil: Some(self.parafoil()),
             parachute: None,
             target: Some(GeoPoint {
                 lat_deg: self.target_lat_deg,
@@ -163,6 +153,21 @@ impl PlanInputs {
                 stage_m: self.stage_m,
                 ..PlanSpec::default()
             },
+        }
+    }
+
+    /// The parafoil as the planner takes it.
+    pub fn parafoil(&self) -> ParafoilSpec {
+        ParafoilSpec {
+            capture_radius_m: self.capture_radius_m,
+            final_approach_agl_m: self.final_approach_agl_m,
+            ..ParafoilSpec::of_airframe(
+                &self.airframe,
+                match self.deploy_alt_m {
+                    Some(m) => DeployAlt::Metres(m),
+                    None => DeployAlt::Word("auto".into()),
+                },
+            )
         }
     }
 

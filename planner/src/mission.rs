@@ -185,7 +185,7 @@ fn canopy_stages(
             steering,
             ground + p.final_approach_agl_m,
         ));
-        out.push(Stage::final_approach(p.sink_mps, ground));
+        out.push(Stage::final_approach(canopy.sink_mps, ground));
     } else if let Some(c) = &s.parachute {
         out.push(Stage::parachute(
             DensityLaw::fixed_dynamic_pressure(c.descent_rate_mps),
@@ -211,7 +211,7 @@ pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction
     let ground = s.ground_alt_m();
     let deploy_alt_m = match (&s.parafoil, &s.parachute) {
         (Some(p), _) => {
-            let canopy = p.canopy();
+            let canopy = p.canopy()?;
             let top = burst.alt_m;
             match p.deploy_alt_m {
                 DeployAlt::Metres(m) => m.min(top),

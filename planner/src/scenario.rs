@@ -3,6 +3,8 @@
 //! the commented reference. Parsing is pure: a wind file named by the scenario is read
 //! by the caller and handed in as bytes.
 
+use std::sync::OnceLock;
+
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -12,6 +14,8 @@ use crate::geo::GeoPoint;
 use crate::line_error::LineError;
 use crate::predict::balloon::{BalloonError, BalloonSpec};
 use crate::region::Uncertainty;
+use crate::sim::airframe::{shipped_toml, Airframe, AirframeError, DEFAULT_AIRFRAME};
+use crate::sim::trim::{canopy_performance, TrimError};
 use crate::waypoints::WaypointOptions;
 use crate::wind::table::WindTable;
 use crate::wind::{ConstantWind, Wind, WindField};
@@ -63,11 +67,22 @@ pub enum DeployAlt {
     Word(String),
 }
 
+/// The parafoil: the airframe it is, and how the flight uses it. Its speeds are identified
+/// from the airframe's glide trim ([`crate::sim::trim::canopy_performance`]), so the planner
+/// flies what the simulator, the demo and the console fly.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParafoilSpec {
-    pub airspeed_mps: f64,
-    pub sink_mps: f64,
+    /// A shipped airframe's name (`thesis-parafoil`, the default) or the path of an airframe
+    /// TOML relative to the scenario, read by the caller ([`Scenario::airframe_file`]).
+    #[serde(default = "default_airframe")]
+    pub airframe: String,
+    /// Explicit override of the trim's sea-level airspeed and sink (both or neither): the
+    /// planner then flies these numbers while the simulator still flies the airframe.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub airspeed_mps: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sink_mps: Option<f64>,
     #[serde(default = "yes")]
     pub density_scaled: bool,
     pub deploy_alt_m: DeployAlt,
@@ -77,18 +92,63 @@ pub struct ParafoilSpec {
     /// Final-approach spiral below this height above the target, m (thesis: 1000 ft).
     #[serde(default = "default_final_m")]
     pub final_approach_agl_m: f64,
+    /// The airframe file's text once the caller loaded it ([`Scenario::load_airframe`]).
+    #[serde(skip)]
+    pub airframe_toml: Option<std::sync::Arc<str>>,
 }
 
 impl ParafoilSpec {
-    pub fn canopy(&self) -> CanopyPerformance {
-        CanopyPerformance {
-            airspeed_mps: self.airspeed_mps,
-            sink_mps: self.sink_mps,
-            density_scaled: self.density_scaled,
+    /// A parafoil of the named shipped airframe (or loaded file) with its trim's speeds.
+    pub fn of_airframe(name: &str, deploy_alt_m: DeployAlt) -> Self {
+        Self {
+            airframe: name.to_string(),
+            airspeed_mps: None,
+            sink_mps: None,
+            density_scaled: true,
+            deploy_alt_m,
+            capture_radius_m: default_capture_m(),
+            final_approach_agl_m: default_final_m(),
+            airframe_toml: None,
         }
+    }
+
+    /// The airframe this parafoil is: a shipped one by name, or the loaded file.
+    pub fn airframe(&self) -> Result<Airframe, ScenarioError> {
+        let text = match (&self.airframe_toml, shipped_toml(&self.airframe)) {
+            (Some(t), _) => &**t,
+            (None, Some(t)) => t,
+            (None, None) => return Err(ScenarioError::AirframeNotLoaded(self.airframe.clone())),
+        };
+        Airframe::from_toml_str(text).map_err(ScenarioError::Airframe)
+    }
+
+    /// The planner's canopy: the airframe's trim (the shipped default's computed once), or
+    /// the explicit override.
+    pub fn canopy(&self) -> Result<CanopyPerformance, ScenarioError> {
+        let c = match (self.airspeed_mps, self.sink_mps) {
+            (Some(airspeed_mps), Some(sink_mps)) => CanopyPerformance {
+                airspeed_mps,
+                sink_mps,
+                density_scaled: true,
+            },
+            _ if self.airframe_toml.is_none() && self.airframe == DEFAULT_AIRFRAME => {
+                static DEFAULT: OnceLock<Result<CanopyPerformance, TrimError>> = OnceLock::new();
+                DEFAULT
+                    .get_or_init(|| canopy_performance(&Airframe::thesis_parafoil()))
+                    .clone()?
+            }
+            _ => canopy_performance(&self.airframe()?)?,
+        };
+        Ok(CanopyPerformance {
+            density_scaled: self.density_scaled,
+            ..c
+        })
     }
 }
 
+fn default_airframe() -> String {
+    DEFAULT_AIRFRAME.to_string()
+}
 fn yes() -> bool {
     true
 }
@@ -180,6 +240,8 @@ pub enum InvalidScenario {
     LaunchTwice,
     #[error("give exactly one of [parafoil] or [parachute]")]
     DescentForm,
+    #[error("[parafoil] airspeed_mps and sink_mps override the airframe's trim together: give both or neither (the airframe key names the vehicle)")]
+    CanopyOverride,
     #[error("[parafoil] deploy_alt_m must be \"auto\" or metres, found {0:?}")]
     DeployWord(String),
     #[error("{table} needs {needs}")]
@@ -214,6 +276,12 @@ pub enum ScenarioError {
     NoControlledDescent { deploy_alt_m: f64, aim_alt_m: f64 },
     #[error("planning needs a [parafoil] and a [target]")]
     NotPlannable,
+    #[error("[parafoil] airframe {0:?} is not a shipped airframe (thesis-parafoil) and its file was not read")]
+    AirframeNotLoaded(String),
+    #[error("[parafoil] airframe: {0}")]
+    Airframe(AirframeError),
+    #[error("[parafoil] airframe: {0}")]
+    Trim(#[from] TrimError),
     #[error("the prediction has no deployment to plan from")]
     NoDeployment,
     #[error("{0}")]
@@ -323,8 +391,14 @@ impl Scenario {
             return Err(InvalidScenario::DescentForm);
         }
         if let Some(p) = &self.parafoil {
-            positive("[parafoil] airspeed_mps", p.airspeed_mps)?;
-            positive("[parafoil] sink_mps", p.sink_mps)?;
+            match (p.airspeed_mps, p.sink_mps) {
+                (Some(a), Some(s)) => {
+                    positive("[parafoil] airspeed_mps", a)?;
+                    positive("[parafoil] sink_mps", s)?;
+                }
+                (None, None) => {}
+                _ => return Err(InvalidScenario::CanopyOverride),
+            }
             not_negative("[parafoil] capture_radius_m", p.capture_radius_m)?;
             not_negative("[parafoil] final_approach_agl_m", p.final_approach_agl_m)?;
             match &p.deploy_alt_m {
@@ -443,8 +517,27 @@ impl Scenario {
         }
     }
 
+    /// The parafoil's canopy, when there is one and its airframe is known.
     pub fn canopy(&self) -> Option<CanopyPerformance> {
-        self.parafoil.as_ref().map(ParafoilSpec::canopy)
+        self.parafoil.as_ref().and_then(|p| p.canopy().ok())
+    }
+
+    /// The airframe file the caller must read (a path relative to the scenario), if the
+    /// parafoil names one that is neither shipped nor loaded yet.
+    pub fn airframe_file(&self) -> Option<&str> {
+        self.parafoil
+            .as_ref()
+            .filter(|p| p.airframe_toml.is_none() && shipped_toml(&p.airframe).is_none())
+            .map(|p| p.airframe.as_str())
+    }
+
+    /// Gives the parafoil the text of its airframe file ([`Scenario::airframe_file`]),
+    /// checked: it parses and trims.
+    pub fn load_airframe(&mut self, text: &str) -> Result<(), ScenarioError> {
+        let p = self.parafoil.as_mut().ok_or(ScenarioError::NotPlannable)?;
+        canopy_performance(&Airframe::from_toml_str(text).map_err(ScenarioError::Airframe)?)?;
+        p.airframe_toml = Some(text.into());
+        Ok(())
     }
 
     /// The launch time, Unix seconds, when `[wind] launch_time` gives it.

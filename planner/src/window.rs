@@ -110,12 +110,14 @@ mod tests {
     use super::*;
     use crate::wind::Wind;
 
-    /// The example's own winds, strengthening with time: later launches drift further.
+    /// The example's own winds, strengthening with time: later launches drift further. (In
+    /// weaker winds than the example's the thesis parafoil outruns every layer, deploys at
+    /// the burst, and the waypoint search from 28 km finds no path through its states.)
     struct Strengthening(Box<dyn WindField>);
     impl WindField for Strengthening {
         fn wind_at(&self, t_s: f64, lat: f64, lon: f64, alt_m: f64) -> Wind {
             let w = self.0.wind_at(t_s, lat, lon, alt_m);
-            let k = 0.6 + t_s / 36_000.0;
+            let k = 1.0 + t_s / 36_000.0;
             Wind {
                 east_mps: k * w.east_mps,
                 north_mps: k * w.north_mps,

@@ -22,10 +22,11 @@ fn example_prediction_bursts_deploys_where_the_wind_drops_below_airspeed_and_lan
     assert!((p.burst.alt_m - 28_000.0).abs() < 1e-3);
     let d = p.deployment.unwrap();
     assert!((d.alt_m - p.deploy_alt_m).abs() < 1e-3);
-    // The table's wind reaches 9 m/s (sea-level airspeed) between the 3 km (8 m/s) and
-    // 5 km (12 m/s) levels; the airspeed grows aloft, so the crossing is a bit higher.
+    // The thesis parafoil's trim flies 12.1 m/s at sea level, growing as 1/√ρ aloft (19 m/s
+    // at 8.5 km): the table's wind overtakes it between the 8 km (16 m/s) and 10 km (20 m/s)
+    // levels.
     assert!(
-        p.deploy_alt_m > 3_000.0 && p.deploy_alt_m < 5_000.0,
+        p.deploy_alt_m > 8_000.0 && p.deploy_alt_m < 10_000.0,
         "{}",
         p.deploy_alt_m
     );
@@ -66,11 +67,13 @@ fn example_plan_reaches_the_target_through_its_waypoints() {
 
 #[test]
 fn a_misspelt_key_is_reported_on_its_line() {
-    let text =
-        include_str!("../scenarios/example.toml").replace("sink_mps = 3.0", "sink_mph = 3.0");
+    let text = include_str!("../scenarios/example.toml").replace(
+        "airframe = \"thesis-parafoil\"",
+        "airfram = \"thesis-parafoil\"",
+    );
     let line = text
         .lines()
-        .position(|l| l.starts_with("sink_mph"))
+        .position(|l| l.starts_with("airfram "))
         .unwrap()
         + 1;
     match Scenario::from_str(&text) {
@@ -145,8 +148,8 @@ fn out_of_range_and_non_finite_inputs_are_rejected_naming_the_field() {
         ("\nlon_deg = ", "\nlon_deg = inf #", "[launch] lon_deg"),
         ("\nrate_mps = ", "\nrate_mps = nan #", "[ascent] rate_mps"),
         (
-            "\nsink_mps = ",
-            "\nsink_mps = -1.0 #",
+            "\nairframe = ",
+            "\nairspeed_mps = 9.0\nsink_mps = -1.0\nairframe = ",
             "[parafoil] sink_mps",
         ),
         ("\nstage_m = ", "\nstage_m = nan #", "[plan] stage_m"),
@@ -199,4 +202,58 @@ fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans
         .params
         .iter()
         .all(|(n, _)| *n != "CUT_ALT_M"));
+}
+
+/// One vehicle: the example names the thesis airframe, and the planner's canopy is that
+/// airframe's glide trim (eq. 2.8/2.9), not numbers typed beside it.
+#[test]
+fn the_parafoil_flies_its_airframes_trim_unless_overridden() {
+    use homeward_planner::sim::trim::glide_trim;
+    use homeward_planner::sim::Airframe;
+    let s = example();
+    let p = s.parafoil.as_ref().unwrap();
+    assert_eq!(p.airframe, "thesis-parafoil");
+    let c = s.canopy().unwrap();
+    let trim = glide_trim(&Airframe::thesis_parafoil(), 0.0).unwrap();
+    assert!((c.airspeed_mps - trim.airspeed_mps * trim.gamma_rad.cos()).abs() < 1e-9);
+    assert!((c.sink_mps - trim.sink_mps()).abs() < 1e-9);
+    println!(
+        "thesis parafoil trim: {:.2} m/s along the glide, {:.2} m/s horizontal, sink {:.2} m/s, L/D {:.2}",
+        trim.airspeed_mps,
+        c.airspeed_mps,
+        c.sink_mps,
+        c.airspeed_mps / c.sink_mps
+    );
+    // An explicit override is both numbers, and the planner flies them.
+    let text = example_with(
+        "\nairframe = ",
+        "\nairspeed_mps = 9.0\nsink_mps = 3.0\nairframe = ",
+    );
+    let o = Scenario::from_str(&text).unwrap().canopy().unwrap();
+    assert_eq!((o.airspeed_mps, o.sink_mps), (9.0, 3.0));
+    let text = example_with("\nairframe = ", "\nsink_mps = 3.0\nairframe = ");
+    let e = Scenario::from_str(&text).unwrap_err();
+    assert!(e.to_string().contains("both or neither"), "{e}");
+}
+
+#[test]
+fn an_airframe_file_is_read_by_the_caller_and_its_trim_flown() {
+    let text = example_with(
+        "airframe = \"thesis-parafoil\"",
+        "airframe = \"heavier.toml\"",
+    );
+    let mut s = Scenario::from_str(&text).unwrap();
+    assert_eq!(s.airframe_file(), Some("heavier.toml"));
+    assert!(s.canopy().is_none(), "no canopy before the file is read");
+    let e = s.parafoil.as_ref().unwrap().canopy().unwrap_err();
+    assert!(e.to_string().contains("heavier.toml"), "{e}");
+    assert!(s.load_airframe("name = \"x\"\n").is_err());
+    // The thesis parafoil at twice the mass: √2 faster at the same glide angle.
+    let heavier = homeward_planner::sim::airframe::THESIS_PARAFOIL_TOML
+        .replace("mass_kg = 5.0 ", "mass_kg = 10.0 ");
+    s.load_airframe(&heavier).unwrap();
+    assert_eq!(s.airframe_file(), None);
+    let (c, base) = (s.canopy().unwrap(), example().canopy().unwrap());
+    assert!((c.airspeed_mps / base.airspeed_mps - 2f64.sqrt()).abs() < 1e-9);
+    assert!((c.sink_mps / base.sink_mps - 2f64.sqrt()).abs() < 1e-9);
 }

@@ -231,7 +231,7 @@ fn a_bad_scenario_fails_naming_the_line() {
     std::fs::create_dir_all(&dir).unwrap();
     let bad = std::fs::read_to_string(example())
         .unwrap()
-        .replace("airspeed_mps = 9.0", "airspeed_mps = nine");
+        .replace("airframe = \"thesis-parafoil\"", "airframe = nine");
     let line = bad.lines().position(|l| l.contains("nine")).unwrap() + 1;
     let path = dir.join("bad.toml");
     std::fs::write(&path, bad).unwrap();

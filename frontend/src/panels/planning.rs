@@ -199,6 +199,20 @@ fn monte_carlo(ui: &Ui) -> Html {
     }
 }
 
+/// The airframe and the speeds its trim gives the planner (sea level).
+fn airframe(ui: &Ui) -> Html {
+    let i = &ui.inputs;
+    let trim = match i.parafoil().canopy() {
+        Ok(c) => format!(
+            "airspeed {}, sink {} at sea level (its trim)",
+            units::speed(c.airspeed_mps, ui.units),
+            units::vertical_rate(c.sink_mps, ui.units)
+        ),
+        Err(e) => e.to_string(),
+    };
+    html! { <div id="airframe" class="field" data-airframe={i.airframe.clone()}>{ format!("{}: {trim}", i.airframe) }</div> }
+}
+
 fn summary(ui: &Ui) -> Html {
     let p = &ui.plan;
     let u = ui.units;
@@ -328,9 +342,8 @@ pub fn view(
                 { f("cd", "Drag coefficient", i.drag_coefficient, Kind::Plain(""), |i, v| i.drag_coefficient = v) }
                 { f("area", "Area", i.area_m2, Kind::Area, |i, v| i.area_m2 = v) }
             </fieldset>
-            <fieldset><legend>{"Parafoil (sea level)"}</legend>
-                { f("airspeed", "Airspeed", i.airspeed_mps, Kind::Speed, |i, v| i.airspeed_mps = v) }
-                { f("sink", "Sink rate", i.sink_mps, Kind::Rate, |i, v| i.sink_mps = v) }
+            <fieldset><legend>{"Parafoil"}</legend>
+                { airframe(ui) }
                 <label class="field"><span>{"Automatic deployment"}</span>
                     <input id="deploy-auto" type="checkbox" checked={i.deploy_alt_m.is_none()} onchange={on_auto} /></label>
                 if i.deploy_alt_m.is_some() {

@@ -9,6 +9,17 @@ use thiserror::Error;
 pub const THESIS_PARAFOIL_TOML: &str = include_str!("../../airframes/thesis-parafoil.toml");
 /// Nelson's Navion general-aviation airplane, used to validate the integrator.
 pub const NAVION_TOML: &str = include_str!("../../airframes/navion.toml");
+/// The airframe a scenario flies when it names none.
+pub const DEFAULT_AIRFRAME: &str = "thesis-parafoil";
+
+/// The text of a shipped airframe by its name (`planner/airframes/NAME.toml`).
+pub fn shipped_toml(name: &str) -> Option<&'static str> {
+    match name {
+        "thesis-parafoil" => Some(THESIS_PARAFOIL_TOML),
+        "navion" => Some(NAVION_TOML),
+        _ => None,
+    }
+}
 
 #[derive(Debug, Error, PartialEq)]
 pub enum AirframeError {

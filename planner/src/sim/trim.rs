@@ -5,10 +5,11 @@ use super::airframe::Airframe;
 use super::six_dof::BodyState;
 use super::vec3::{Quat, Vec3};
 use crate::atmosphere::{density_clamped_kg_m3, G0_MPS2};
+use crate::canopy::CanopyPerformance;
 use crate::geo::LocalFrame;
 use thiserror::Error;
 
-#[derive(Debug, Error, PartialEq)]
+#[derive(Debug, Clone, Error, PartialEq)]
 pub enum TrimError {
     #[error("no angle of attack between {lo_deg}° and {hi_deg}° zeroes the pitching moment")]
     NoPitchBalance { lo_deg: f64, hi_deg: f64 },
@@ -114,6 +115,18 @@ pub fn glide_trim(airframe: &Airframe, alt_m: f64) -> Result<GlideTrim, TrimErro
         airspeed_mps: airspeed,
         cl,
         cd,
+    })
+}
+
+/// The planner's canopy identified from an airframe: its sea-level glide trim (eq. 2.8/2.9)
+/// as horizontal airspeed and sink, density-scaled (the trim holds its dynamic pressure).
+/// Planner, simulator, demo and console all take a parafoil's speeds from here.
+pub fn canopy_performance(airframe: &Airframe) -> Result<CanopyPerformance, TrimError> {
+    let t = glide_trim(airframe, 0.0)?;
+    Ok(CanopyPerformance {
+        airspeed_mps: t.horizontal_speed_mps(),
+        sink_mps: t.sink_mps(),
+        density_scaled: true,
     })
 }
 

@@ -34,6 +34,16 @@ pub fn writes() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(plan))
 }
 
+/// The server reads no files a request names: a scenario's airframe must be a shipped one.
+pub(super) fn shipped_airframe_only(s: &Scenario) -> Result<(), ApiError> {
+    match s.airframe_file() {
+        Some(path) => Err(ApiError::bad_request(format!(
+            "scenario_toml: [parafoil] airframe {path:?}: the server flies the shipped airframes only (thesis-parafoil)"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The scenario and its wind field; errors name the line or the missing piece.
 pub(super) fn load(
     dataset: Option<&crate::wind::Dataset>,
@@ -43,6 +53,7 @@ pub(super) fn load(
         .scenario_toml
         .parse()
         .map_err(|e| ApiError::bad_request(format!("scenario_toml: {e}")))?;
+    shipped_airframe_only(&scenario)?;
     let wind: Box<dyn WindField> = match scenario.wind_file() {
         Some((_, WindFormat::Gfs)) => {
             let Some(ds) = dataset else {

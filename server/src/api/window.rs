@@ -46,6 +46,7 @@ async fn window(
     };
     let scenario = Scenario::from_str(&req.scenario_toml)
         .map_err(|e| ApiError::bad_request(format!("scenario_toml: {e}")))?;
+    super::plan::shipped_airframe_only(&scenario)?;
     let time = |name: &str, t: &str| {
         parse_launch_time(t).map_err(|e| ApiError::bad_request(format!("{name}: {e}")))
     };

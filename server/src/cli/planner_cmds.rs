@@ -115,14 +115,29 @@ pub fn run(cmd: PlannerCommand) -> anyhow::Result<()> {
     }
 }
 
-/// Reads a scenario and the wind file it names (relative to the scenario's folder).
-fn load(path: &Path) -> anyhow::Result<(Scenario, Box<dyn WindField>)> {
+/// Reads a scenario and the airframe file it names (relative to the scenario's folder).
+pub(crate) fn read_scenario(path: &Path) -> anyhow::Result<Scenario> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let scenario = Scenario::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    let mut scenario = Scenario::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    if let Some(airframe) = scenario.airframe_file() {
+        let p = path.parent().unwrap_or(Path::new(".")).join(airframe);
+        let text = std::fs::read_to_string(&p)
+            .with_context(|| format!("reading airframe {}", p.display()))?;
+        scenario
+            .load_airframe(&text)
+            .with_context(|| format!("airframe {}", p.display()))?;
+    }
+    Ok(scenario)
+}
+
+/// Reads a scenario, its airframe and the wind file it names (relative to its folder).
+fn load(path: &Path) -> anyhow::Result<(Scenario, Box<dyn WindField>)> {
+    let scenario = read_scenario(path)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
     let file = match scenario.wind_file() {
         Some((wind_path, _)) => {
-            let p = path.parent().unwrap_or(Path::new(".")).join(wind_path);
+            let p = dir.join(wind_path);
             Some(std::fs::read(&p).with_context(|| format!("reading wind file {}", p.display()))?)
         }
         None => None,

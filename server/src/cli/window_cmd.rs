@@ -4,7 +4,6 @@
 //! margin, and the guided miss (or the nearest reachable point).
 
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -36,10 +35,7 @@ pub struct WindowArgs {
 }
 
 pub fn run(a: WindowArgs) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&a.scenario)
-        .with_context(|| format!("reading {}", a.scenario.display()))?;
-    let scenario =
-        Scenario::from_str(&text).with_context(|| format!("{}", a.scenario.display()))?;
+    let scenario = super::planner_cmds::read_scenario(&a.scenario)?;
     let gfs_path = forecast_path(&a, &scenario)?;
     let bytes = std::fs::read(&gfs_path)
         .with_context(|| format!("reading forecast {}", gfs_path.display()))?;

@@ -16,7 +16,6 @@ use homeward_planner::sim::free_fall::FreeFallBody;
 use homeward_planner::sim::kinematic::{Kinematic, KinematicParams};
 use homeward_planner::sim::sitl::ServoLinkage;
 use homeward_planner::sim::vec3::Vec3;
-use homeward_planner::sim::Airframe;
 use homeward_planner::units::M_PER_FT;
 use homeward_planner::wind::{Wind, WindField};
 
@@ -105,8 +104,10 @@ pub struct StepOutput {
 impl DemoFlight {
     /// `key`: the ground station's signing key, set into the vehicle as at the bench.
     pub fn new(key: &[u8; 32]) -> anyhow::Result<Self> {
-        let canopy = KinematicParams::identify(&Airframe::thesis_parafoil())
-            .map_err(|e| anyhow::anyhow!("cannot trim the thesis parafoil: {e:?}"))?;
+        // The airframe the demo's plan names: one vehicle for the planner and the physics.
+        let airframe = super::plan::demo_parafoil().airframe()?;
+        let canopy = KinematicParams::identify(&airframe)
+            .map_err(|e| anyhow::anyhow!("cannot trim {}: {e:?}", airframe.name))?;
         let mut vehicle = VirtualVehicle::with_key(key);
         for (p, v) in [
             (Param::CutAltM, DEMO_CUT_ALT_M),

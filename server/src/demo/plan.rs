@@ -10,8 +10,7 @@ use anyhow::Context;
 use homeward_planner::geo::{GeoPoint, LocalFrame, Ne};
 use homeward_planner::mission::{plan_scenario, predict_scenario, VehiclePlan};
 use homeward_planner::scenario::{Ascent, DeployAlt, ParafoilSpec, Scenario, WindSpec};
-use homeward_planner::sim::kinematic::KinematicParams;
-use homeward_planner::sim::Airframe;
+use homeward_planner::sim::airframe::DEFAULT_AIRFRAME;
 use homeward_planner::wind::{Wind, WindField};
 use homeward_wire::Phase;
 
@@ -79,16 +78,10 @@ pub fn forecast_offer() -> homeward_wire::WindOffer {
     }
 }
 
-/// The canopy the demo flies (the thesis parafoil, as the kinematic model trims it), in the
-/// planner's terms: sea-level airspeed and sink along the glide.
-pub fn demo_parafoil() -> anyhow::Result<ParafoilSpec> {
-    let k = KinematicParams::identify(&Airframe::thesis_parafoil())
-        .map_err(|e| anyhow::anyhow!("cannot trim the thesis parafoil: {e:?}"))?;
-    Ok(ParafoilSpec {
-        airspeed_mps: k.airspeed_sl_mps * k.glide_angle_rad.cos(),
-        sink_mps: k.airspeed_sl_mps * k.glide_angle_rad.sin(),
-        density_scaled: true,
-        deploy_alt_m: DeployAlt::Metres(f64::from(DEMO_DEPLOY_ALT_M)),
+/// The demo's parafoil: the thesis airframe by name, which the planner trims for its canopy
+/// and the demo physics flies ([`super::flight::DemoFlight::new`] takes its airframe from here).
+pub fn demo_parafoil() -> ParafoilSpec {
+    ParafoilSpec {
         capture_radius_m: homeward_firmware::params::Param::CaptureM
             .def()
             .default
@@ -97,7 +90,11 @@ pub fn demo_parafoil() -> anyhow::Result<ParafoilSpec> {
             .def()
             .default
             .into(),
-    })
+        ..ParafoilSpec::of_airframe(
+            DEFAULT_AIRFRAME,
+            DeployAlt::Metres(f64::from(DEMO_DEPLOY_ALT_M)),
+        )
+    }
 }
 
 /// The demo flight as a planner scenario, its target downwind of the forecast deployment.
@@ -117,7 +114,7 @@ pub fn demo_scenario() -> anyhow::Result<Scenario> {
             cut_alt_m: Some(f64::from(DEMO_CUT_ALT_M)),
         },
         free_fall: Some(FREE_FALL),
-        parafoil: Some(demo_parafoil()?),
+        parafoil: Some(demo_parafoil()),
         parachute: None,
         // Provisional: the deployment does not depend on it.
         target: Some(launch),
