@@ -175,6 +175,9 @@ pub fn app() -> Html {
         use_effect_with((), move |_| {
             wasm_bindgen_futures::spawn_local(async move {
                 let config = api::config().await.unwrap_or_default();
+                if let Some(p) = config.default_plan.clone() {
+                    dispatch.dispatch(Action::DefaultPlan(p));
+                }
                 if let Some(w) = config.default_wind.clone() {
                     dispatch.dispatch(Action::DefaultWind(w));
                 }

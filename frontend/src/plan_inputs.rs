@@ -9,6 +9,7 @@ use homeward_planner::scenario::{
     WindSpec,
 };
 use homeward_planner::sim::airframe::DEFAULT_AIRFRAME;
+use homeward_wire::PlanDefaults;
 
 /// The planner's example winds (planner/scenarios/example.toml) in the table text form,
 /// so the panel opens on a scenario whose target is reachable.
@@ -32,6 +33,8 @@ pub struct PlanInputs {
     pub launch_time_ms: i64,
     pub ascent_rate_mps: f64,
     pub burst_alt_m: f64,
+    /// Cut the balloon down here if it has not burst (the vehicle's CUT_ALT_M), m.
+    pub cut_alt_m: Option<f64>,
     /// Balloon physics instead of the constant rate and burst altitude above.
     pub balloon: Option<BalloonSpec>,
     pub mass_kg: f64,
@@ -68,6 +71,7 @@ impl Default for PlanInputs {
             launch_time_ms: 0,
             ascent_rate_mps: 5.0,
             burst_alt_m: 28_000.0,
+            cut_alt_m: None,
             balloon: None,
             mass_kg: 5.0,
             drag_coefficient: 0.8,
@@ -121,13 +125,13 @@ impl PlanInputs {
                     rate_mps: None,
                     burst_alt_m: None,
                     balloon: Some(b),
-                    cut_alt_m: None,
+                    cut_alt_m: self.cut_alt_m,
                 },
                 None => Ascent {
                     rate_mps: Some(self.ascent_rate_mps),
                     burst_alt_m: Some(self.burst_alt_m),
                     balloon: None,
-                    cut_alt_m: None,
+                    cut_alt_m: self.cut_alt_m,
                 },
             },
             free_fall: Some(FreeFallSpec {
@@ -153,6 +157,39 @@ impl PlanInputs {
                 stage_m: self.stage_m,
                 ..PlanSpec::default()
             },
+        }
+    }
+
+    /// These inputs set to the server's flight (the demo's): everything but the winds,
+    /// which come with their own label, and the launch time.
+    pub fn with_defaults(&self, d: &PlanDefaults) -> PlanInputs {
+        PlanInputs {
+            launch_lat_deg: d.launch_lat_deg,
+            launch_lon_deg: d.launch_lon_deg,
+            launch_alt_m: d.launch_alt_m,
+            ascent_rate_mps: d.ascent_rate_mps,
+            burst_alt_m: d.burst_alt_m,
+            cut_alt_m: d.cut_alt_m,
+            balloon: None,
+            mass_kg: d.mass_kg,
+            drag_coefficient: d.drag_coefficient,
+            area_m2: d.area_m2,
+            airframe: d.airframe.clone(),
+            deploy_alt_m: d.deploy_alt_m,
+            capture_radius_m: d.capture_radius_m,
+            final_approach_agl_m: d.final_approach_agl_m,
+            target_lat_deg: d.target_lat_deg,
+            target_lon_deg: d.target_lon_deg,
+            target_alt_m: d.target_alt_m,
+            uncertainty: Uncertainty {
+                wind_speed_mps: d.wind_speed_error_mps,
+                wind_direction_deg: d.wind_direction_error_deg,
+                start_m: d.start_error_m,
+                airspeed_shortfall_mps: d.airspeed_shortfall_mps,
+                margin_m: d.margin_m,
+            },
+            waypoint_moves: Vec::new(),
+            ..self.clone()
         }
     }
 
@@ -242,6 +279,47 @@ mod tests {
             wind_format_for_file("w.csv", "alt_m,speed_mps,direction_deg\n0,3,270\n"),
             WindFormat::Csv
         );
+    }
+
+    #[test]
+    fn the_servers_flight_sets_every_input_but_the_winds() {
+        let d = PlanDefaults {
+            launch_lat_deg: 39.62,
+            launch_lon_deg: -104.04,
+            launch_alt_m: 1580.0,
+            ascent_rate_mps: 5.0,
+            burst_alt_m: 14_000.0,
+            cut_alt_m: Some(12_000.0),
+            mass_kg: 5.44,
+            drag_coefficient: 0.8,
+            area_m2: 0.046,
+            airframe: "thesis-parafoil".into(),
+            deploy_alt_m: Some(4_000.0),
+            capture_radius_m: 15.24,
+            final_approach_agl_m: 304.8,
+            target_lat_deg: 39.7,
+            target_lon_deg: -103.5,
+            target_alt_m: 1580.0,
+            wind_speed_error_mps: 2.0,
+            wind_direction_error_deg: 10.0,
+            start_error_m: 16_000.0,
+            airspeed_shortfall_mps: 2.0,
+            margin_m: 500.0,
+        };
+        let mine = PlanInputs {
+            wind_text: "alt_unit = m\n".into(),
+            ..PlanInputs::default()
+        };
+        let s = mine.with_defaults(&d).scenario();
+        assert_eq!(mine.with_defaults(&d).wind_text, mine.wind_text);
+        assert_eq!(s.ascent.cut_alt_m, Some(12_000.0));
+        assert_eq!(s.ascent.burst_alt_m, Some(14_000.0));
+        let p = s.parafoil.unwrap();
+        assert_eq!(p.deploy_alt_m, DeployAlt::Metres(4_000.0));
+        assert_eq!(p.airframe, "thesis-parafoil");
+        assert_eq!(s.target.unwrap().lat_deg, 39.7);
+        assert_eq!(s.uncertainty.start_m, 16_000.0);
+        assert_eq!(s.free_fall.unwrap().mass_kg, 5.44);
     }
 
     #[test]

@@ -351,6 +351,9 @@ pub enum Action {
     UploadDone(Result<MissionResult, String>),
     /// The server's default wind source: taken if the panel still has the built-in example.
     DefaultWind(homeward_wire::WindOffer),
+    /// The server's default flight (the demo's scenario): taken if the panel's inputs are
+    /// still the built-in example's.
+    DefaultPlan(homeward_wire::PlanDefaults),
     Notice(String),
     /// A failure for the status line (red).
     Error(String),
@@ -424,6 +427,17 @@ impl Reducible for Ui {
                 s.connected = c;
             }
             Action::Flights(f) => s.flights = f,
+            Action::DefaultPlan(p) => {
+                let example = PlanInputs {
+                    wind_format: s.inputs.wind_format,
+                    wind_text: s.inputs.wind_text.clone(),
+                    launch_time_ms: s.inputs.launch_time_ms,
+                    ..PlanInputs::default()
+                };
+                if s.inputs == example {
+                    s.inputs = s.inputs.with_defaults(&p);
+                }
+            }
             Action::DefaultWind(w) => {
                 let format = crate::plan_inputs::wind_format(&w.format);
                 if let (Some(f), true) = (

@@ -139,6 +139,8 @@ pub struct ServeConfig {
     pub mbtiles: Option<PathBuf>,
     /// Simulated seconds per real second of the demo flight (used when no device is given).
     pub demo_speed: f64,
+    /// Least simulated time the demo vehicle waits on the pad, s (the user's time to upload).
+    pub demo_pad_s: f64,
     /// What live planning assumes where the flight cannot show it.
     pub live_planning: LivePlanConfig,
 }
@@ -277,6 +279,7 @@ pub fn resolve(
         wind: file.wind,
         mbtiles: file.mbtiles,
         demo_speed: DEFAULT_DEMO_SPEED,
+        demo_pad_s: crate::demo::PAD_S,
         live_planning: {
             let lp = file.live_planning.unwrap_or_default();
             lp.validate()?;

@@ -68,6 +68,10 @@ struct ServeArgs {
     /// Simulated seconds per real second for the demo flight (when no device is given).
     #[arg(long, env = "HOMEWARD_DEMO_SPEED", default_value_t = homeward_server::config::DEFAULT_DEMO_SPEED)]
     demo_speed: f64,
+    /// Least simulated seconds the demo vehicle waits on the pad for a mission (the time to
+    /// plan and upload one; it flies the server's plan otherwise, sent at half this time).
+    #[arg(long, env = "HOMEWARD_DEMO_PAD_S", default_value_t = homeward_server::demo::PAD_S)]
+    demo_pad_s: f64,
     /// A host name the server may be reached by besides its IP addresses and localhost (a
     /// DNS name, a reverse proxy); requests naming any other Host are refused. Repeatable.
     #[arg(
@@ -121,6 +125,7 @@ fn resolve(a: ServeArgs) -> anyhow::Result<(config::ServeConfig, Vec<String>)> {
     )?;
     let cfg = config::ServeConfig {
         demo_speed: a.demo_speed,
+        demo_pad_s: a.demo_pad_s,
         wind: a.wind.or(cfg.wind.clone()),
         mbtiles: a.mbtiles.or(cfg.mbtiles.clone()),
         tile_attribution: a.tile_attribution.or(cfg.tile_attribution.clone()),
@@ -129,6 +134,10 @@ fn resolve(a: ServeArgs) -> anyhow::Result<(config::ServeConfig, Vec<String>)> {
     anyhow::ensure!(
         cfg.demo_speed > 0.0 && cfg.demo_speed <= 1000.0,
         "--demo-speed must be in (0, 1000]"
+    );
+    anyhow::ensure!(
+        (60.0..=86_400.0).contains(&cfg.demo_pad_s),
+        "--demo-pad-s must be in [60, 86400]"
     );
     Ok((cfg, a.allowed_hosts))
 }

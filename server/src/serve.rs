@@ -62,7 +62,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         && cfg.chase.is_none()
         && cfg.autopilot.is_none();
     let (trackers, autopilot_spec) = if nothing_given {
-        let links = demo::start(cfg.demo_speed, signer.key())?;
+        let links = demo::start(cfg.demo_speed, cfg.demo_pad_s, signer.key())?;
         info!(tracker = %links.tracker.display(), autopilot = %links.autopilot.display(), speed = cfg.demo_speed,
             "no device given: demo flight (simulated vehicle running the firmware) on pseudo-terminals");
         (
@@ -154,10 +154,15 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             tile_attribution: cfg.tile_attribution.clone(),
             forecast: None,
             default_wind: nothing_given.then(demo::forecast_offer),
+            default_plan: nothing_given.then(demo::plan_offer).flatten(),
         },
     };
     if nothing_given {
-        tokio::spawn(demo::upload_plan(state.clone(), cfg.demo_speed));
+        tokio::spawn(demo::upload_plan(
+            state.clone(),
+            cfg.demo_speed,
+            cfg.demo_pad_s,
+        ));
     }
     let app = api::router(state, &console);
     let listener = tokio::net::TcpListener::bind(cfg.bind)

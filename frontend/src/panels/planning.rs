@@ -295,6 +295,9 @@ fn ascent(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                 { f("ascent-rate", "Ascent rate", i.ascent_rate_mps, Kind::Rate, |i, v| i.ascent_rate_mps = v) }
                 { f("burst-alt", "Burst altitude", i.burst_alt_m, Kind::Length, |i, v| i.burst_alt_m = v) }
             }
+            if let Some(c) = i.cut_alt_m {
+                { f("cut-alt", "Cut-down altitude", c, Kind::Length, |i, v| i.cut_alt_m = Some(v)) }
+            }
         </fieldset>
     }
 }

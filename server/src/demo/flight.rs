@@ -4,8 +4,8 @@
 //! ([`VirtualVehicle`]) in the true wind ([`super::plan::TrueWind`], not the forecast the plan
 //! was made with). The vehicle sees only NMEA on its GPS input and drives only its servo and
 //! relays; the physics follows them — the cut-down relay releases the balloon, the deploy
-//! relay opens the canopy. It waits on the pad until it holds a mission (at most
-//! [`PAD_MAX_S`]).
+//! relay opens the canopy. It waits on the pad until it holds a mission (at least its pad
+//! time, [`PAD_S`] unless `--demo-pad-s` says otherwise; without one, three times that).
 
 use homeward_firmware::params::Param;
 use homeward_firmware::phase::Phase;
@@ -40,12 +40,12 @@ pub const FREE_FALL: FreeFallSpec = FreeFallSpec {
     drag_coefficient: 0.8,
     area_m2: 0.5 * M_PER_FT * M_PER_FT,
 };
-/// Least time on the pad before launch: the autopilot sets its home from the first fixes,
-/// and the team has time to upload a mission while it is in PRELAUNCH (30 s at the default
-/// 20×).
+/// Least time on the pad before launch by default, s: the autopilot sets its home from the
+/// first fixes, and the team has time to upload a mission while it is in PRELAUNCH (30 s at
+/// the default 20×).
 pub const PAD_S: f64 = 600.0;
-/// Without a mission the vehicle launches anyway after this long.
-pub const PAD_MAX_S: f64 = 3.0 * PAD_S;
+/// Without a mission the vehicle launches anyway after this many pad times.
+const PAD_MAX_FACTOR: f64 = 3.0;
 /// Simulated seconds per real second on the pad, at most.
 pub const PAD_SPEED_MAX: f64 = 50.0;
 /// Free-fall integration step, s.
@@ -86,6 +86,8 @@ pub struct DemoFlight {
     pos: Vec3,
     vel_ned: Vec3,
     canopy: KinematicParams,
+    /// Least time on the pad, s.
+    pad_s: f64,
     servo: ServoLinkage,
     next_gps_s: f64,
     next_tick_ms: u32,
@@ -102,8 +104,9 @@ pub struct StepOutput {
 }
 
 impl DemoFlight {
-    /// `key`: the ground station's signing key, set into the vehicle as at the bench.
-    pub fn new(key: &[u8; 32]) -> anyhow::Result<Self> {
+    /// `key`: the ground station's signing key, set into the vehicle as at the bench; `pad_s`:
+    /// the least time on the pad before launch.
+    pub fn new(key: &[u8; 32], pad_s: f64) -> anyhow::Result<Self> {
         // The airframe the demo's plan names: one vehicle for the planner and the physics.
         let airframe = super::plan::demo_parafoil().airframe()?;
         let canopy = KinematicParams::identify(&airframe)
@@ -125,6 +128,7 @@ impl DemoFlight {
             pos: Vec3::new(0.0, 0.0, LAUNCH_ALT_M),
             vel_ned: Vec3::ZERO,
             canopy,
+            pad_s,
             servo: ServoLinkage::default(),
             next_gps_s: 0.0,
             next_tick_ms: 0,
@@ -234,7 +238,9 @@ impl DemoFlight {
         let vz = match &mut self.physics {
             Physics::Pad => {
                 let has_mission = !self.vehicle.ap.mission().is_empty();
-                if self.t_s >= PAD_MAX_S || (self.t_s >= PAD_S && has_mission) {
+                if self.t_s >= PAD_MAX_FACTOR * self.pad_s
+                    || (self.t_s >= self.pad_s && has_mission)
+                {
                     self.physics = Physics::Ascent;
                 }
                 self.vel_ned = Vec3::ZERO;
@@ -316,7 +322,7 @@ mod tests {
 
     #[test]
     fn the_firmware_flies_every_phase_of_the_demo_flight() {
-        let mut f = DemoFlight::new(&[1; 32]).unwrap();
+        let mut f = DemoFlight::new(&[1; 32], PAD_S).unwrap();
         let mut phases = vec![f.phase()];
         let mut top_alt_m: f64 = 0.0;
         while !(f.landed() && f.phase() == Phase::Landed) && f.time_s() < 4.0 * 3600.0 {

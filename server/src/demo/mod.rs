@@ -19,8 +19,10 @@ use crate::decode::nmea::with_checksum;
 mod flight;
 mod plan;
 
-pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG};
-pub use plan::{demo_plan, demo_scenario, forecast_offer, run as upload_plan, TrueWind};
+pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_S};
+pub use plan::{
+    demo_plan, demo_scenario, forecast_offer, plan_offer, run as upload_plan, TrueWind,
+};
 
 /// One position of the demo flight, as the tracker reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,7 +101,7 @@ pub struct DemoLinks {
 /// Starts the demo flight on its own thread at `speed` × real time; the tracker NMEA and
 /// the vehicle's MAVLink go into two pseudo-terminals, and what the ground station sends
 /// on the autopilot one reaches the vehicle.
-pub fn start(speed: f64, key: &[u8; 32]) -> anyhow::Result<DemoLinks> {
+pub fn start(speed: f64, pad_s: f64, key: &[u8; 32]) -> anyhow::Result<DemoLinks> {
     let tracker = open_pty()?;
     let autopilot = open_pty()?;
     let links = DemoLinks {
@@ -111,7 +113,7 @@ pub fn start(speed: f64, key: &[u8; 32]) -> anyhow::Result<DemoLinks> {
         nix::fcntl::FcntlArg::F_SETFL(nix::fcntl::OFlag::O_NONBLOCK | nix::fcntl::OFlag::O_RDWR),
     )
     .context("cannot make the demo autopilot PTY non-blocking")?;
-    let mut flight = DemoFlight::new(key)?;
+    let mut flight = DemoFlight::new(key, pad_s)?;
     std::thread::Builder::new()
         .name("demo-flight".into())
         .spawn(move || {

@@ -16,7 +16,7 @@ use homeward_wire::Phase;
 
 use super::flight::{
     DemoWind, ASCENT_RATE_MPS, BURST_ALT_M, DEMO_CUT_ALT_M, DEMO_DEPLOY_ALT_M, FREE_FALL,
-    LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_S, PAD_SPEED_MAX,
+    LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_SPEED_MAX,
 };
 use crate::api::AppState;
 
@@ -141,6 +141,47 @@ pub fn demo_scenario() -> anyhow::Result<Scenario> {
     Ok(s)
 }
 
+/// The demo's flight for the console's planning panel to open on (its wind is offered
+/// apart, labelled: [`forecast_offer`]).
+pub fn plan_offer() -> Option<homeward_wire::PlanDefaults> {
+    let s = demo_scenario()
+        .map_err(|e| tracing::warn!("demo: no scenario to offer: {e:#}"))
+        .ok()?;
+    plan_defaults(&s)
+}
+
+/// A scenario (constant ascent, free fall, parafoil, target) as the console's inputs.
+pub fn plan_defaults(s: &Scenario) -> Option<homeward_wire::PlanDefaults> {
+    let (f, p, t) = (s.free_fall?, s.parafoil.as_ref()?, s.target?);
+    let u = &s.uncertainty;
+    Some(homeward_wire::PlanDefaults {
+        launch_lat_deg: s.launch.lat_deg,
+        launch_lon_deg: s.launch.lon_deg,
+        launch_alt_m: s.launch.alt_m,
+        ascent_rate_mps: s.ascent.rate_mps?,
+        burst_alt_m: s.ascent.burst_alt_m?,
+        cut_alt_m: s.ascent.cut_alt_m,
+        mass_kg: f.mass_kg,
+        drag_coefficient: f.drag_coefficient,
+        area_m2: f.area_m2,
+        airframe: p.airframe.clone(),
+        deploy_alt_m: match p.deploy_alt_m {
+            DeployAlt::Metres(m) => Some(m),
+            DeployAlt::Word(_) => None,
+        },
+        capture_radius_m: p.capture_radius_m,
+        final_approach_agl_m: p.final_approach_agl_m,
+        target_lat_deg: t.lat_deg,
+        target_lon_deg: t.lon_deg,
+        target_alt_m: t.alt_m,
+        wind_speed_error_mps: u.wind_speed_mps,
+        wind_direction_error_deg: u.wind_direction_deg,
+        start_error_m: u.start_m,
+        airspeed_shortfall_mps: u.airspeed_shortfall_mps,
+        margin_m: u.margin_m,
+    })
+}
+
 /// The demo's plan, made with its forecast.
 pub fn demo_plan() -> anyhow::Result<VehiclePlan> {
     let s = demo_scenario()?;
@@ -148,10 +189,10 @@ pub fn demo_plan() -> anyhow::Result<VehiclePlan> {
     Ok(plan.vehicle(&s))
 }
 
-/// Waits for the demo vehicle to report PRELAUNCH, gives the user the pad time (scaled to the
-/// demo's speed) to upload a plan of their own, and otherwise uploads the demo's plan
-/// through the normal upload.
-pub async fn run(app: AppState, speed: f64) {
+/// Waits for the demo vehicle to report PRELAUNCH, gives the user half the pad time `pad_s`
+/// (scaled to the demo's speed) to upload a plan of their own, and otherwise uploads the
+/// demo's plan through the normal upload.
+pub async fn run(app: AppState, speed: f64, pad_s: f64) {
     // Planning takes a moment of CPU: off the async workers.
     let plan = match tokio::task::spawn_blocking(demo_plan).await {
         Ok(Ok(p)) => crate::mission::request_for(&p),
@@ -177,7 +218,7 @@ pub async fn run(app: AppState, speed: f64) {
     };
     // Half the minimum pad time: the user's chance to upload first.
     let pad_speed = speed.clamp(1.0, PAD_SPEED_MAX);
-    tokio::time::sleep(Duration::from_secs_f64(0.5 * PAD_S / pad_speed)).await;
+    tokio::time::sleep(Duration::from_secs_f64(0.5 * pad_s / pad_speed)).await;
     for _ in 0..3 {
         match app.store.flight_targets().await {
             Ok(t) if t.contains_key(&flight) => {
@@ -222,6 +263,20 @@ mod tests {
                 "{z} m: table {a:?}, demo {b:?}"
             );
         }
+    }
+
+    #[test]
+    fn the_offered_plan_is_the_demo_scenario() {
+        let s = demo_scenario().unwrap();
+        let d = plan_offer().unwrap();
+        let t = s.target.unwrap();
+        assert_eq!((d.target_lat_deg, d.target_lon_deg), (t.lat_deg, t.lon_deg));
+        assert_eq!(d.burst_alt_m, BURST_ALT_M);
+        assert_eq!(d.cut_alt_m, Some(f64::from(DEMO_CUT_ALT_M)));
+        assert_eq!(d.deploy_alt_m, Some(f64::from(DEMO_DEPLOY_ALT_M)));
+        assert_eq!(d.airframe, s.parafoil.unwrap().airframe);
+        assert_eq!(d.mass_kg, FREE_FALL.mass_kg);
+        assert_eq!(d.start_error_m, s.uncertainty.start_m);
     }
 
     #[test]

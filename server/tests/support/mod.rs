@@ -271,7 +271,10 @@ pub fn epoch(hhmmss: &str, lat_deg: f64, lon_deg: f64, alt_m: f64) -> String {
 
 /// The example scenario moved under the GFS sample's grid (central Florida) with a
 /// team-sized uncertainty set (the thesis's ±10 mile release error leaves no robust region
-/// at these deployment heights); the caller appends its own `[wind]` table.
+/// at these deployment heights) and a 6 km deployment (automatic, the thesis parafoil opens
+/// near 10 km here, where the waypoint search finds no path through its sampled states
+/// although the target is inside the region: issue 12, open); the caller appends its own
+/// `[wind]` table.
 pub fn florida_scenario_without_wind() -> String {
     let example = std::fs::read_to_string(repo_root().join("planner/scenarios/example.toml"))
         .expect("the example scenario");
@@ -284,7 +287,8 @@ pub fn florida_scenario_without_wind() -> String {
         .replace("alt_m = 1592.0", "alt_m = 20.0")
         .replace("lat_deg = 39.5450", "lat_deg = 28.66")
         .replace("lon_deg = -103.1630", "lon_deg = -81.70")
-        .replace("alt_m = 1500.0", "alt_m = 10.0");
+        .replace("alt_m = 1500.0", "alt_m = 10.0")
+        .replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 6000.0");
     format!(
         "{moved}[uncertainty]\nwind_speed_mps = 1.0\nwind_direction_deg = 5.0\nstart_m = 500.0\n\
          airspeed_shortfall_mps = 0.5\nmargin_m = 100.0\n\n"

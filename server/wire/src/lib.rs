@@ -61,6 +61,43 @@ pub struct ConsoleConfig {
     /// forecast, when it flies one).
     #[serde(default)]
     pub default_wind: Option<WindOffer>,
+    /// The flight the server's demo flies (its wind is `default_wind`): the planning panel
+    /// opens on it, so the console plans what the demo flies.
+    #[serde(default)]
+    pub default_plan: Option<PlanDefaults>,
+}
+
+/// A flight's planning inputs, SI units, as a planner scenario gives them (flat: the console
+/// reads it without the scenario parser).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct PlanDefaults {
+    pub launch_lat_deg: f64,
+    pub launch_lon_deg: f64,
+    pub launch_alt_m: f64,
+    pub ascent_rate_mps: f64,
+    pub burst_alt_m: f64,
+    /// The cut-down altitude, when the flight is cut down before the burst.
+    pub cut_alt_m: Option<f64>,
+    /// The packed payload's free fall: mass, drag coefficient, reference area.
+    pub mass_kg: f64,
+    pub drag_coefficient: f64,
+    pub area_m2: f64,
+    /// The parafoil's airframe (a shipped name).
+    pub airframe: String,
+    /// Fixed deployment altitude; none: automatic.
+    pub deploy_alt_m: Option<f64>,
+    pub capture_radius_m: f64,
+    pub final_approach_agl_m: f64,
+    pub target_lat_deg: f64,
+    pub target_lon_deg: f64,
+    pub target_alt_m: f64,
+    /// The robust regions' error bounds.
+    pub wind_speed_error_mps: f64,
+    pub wind_direction_error_deg: f64,
+    pub start_error_m: f64,
+    pub airspeed_shortfall_mps: f64,
+    pub margin_m: f64,
 }
 
 /// A wind source the console can plan with: its text in a planner wind format, and what it is.
