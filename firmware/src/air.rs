@@ -7,8 +7,16 @@
 //! exponentially weighted means and covariances of (vn, ve, |v|²), centred so that f32 keeps
 //! its digits, and solves a 2×2 system per fix: a few dozen soft-float operations and one
 //! square root on the AVR. It needs turns: while the ground velocities do not spread round
-//! the circle the last good estimate is held (before the first one: calm air at the
+//! the circle the last good fit is held (before the first one: calm air at the
 //! AIRSPEED_MPS prior).
+//!
+//! The fit remembers WIND_TAU_S of descent, longer than the approach and final legs, and
+//! learns nothing on their straight legs, where the wind still changes with height. So there
+//! (the caller says when: on those legs, flying straight) a faster correction rides on it: the airspeed is known, so the
+//! ground velocity fixes the wind along the heading (W = v − V·(v − W)/|v − W|); the
+//! correction follows that component with CORRECT_TAU_S and keeps the cross-heading one,
+//! which straight flight cannot observe. In the pattern's turns the fit alone is better: the
+//! canopy's banked airspeed is not the one the fit averaged over its laps.
 
 use crate::mathf::sqrt;
 use crate::params::{Param, Params};
@@ -17,7 +25,9 @@ use crate::params::{Param, Params};
 /// their covariance (the product of its eigenvalues) above this fraction of V⁴. A full circle
 /// gives V⁴/4; straight flight with GPS noise gives ~0.
 const MIN_SPREAD: f32 = 0.005;
-
+/// Time constant of the along-heading wind correction, s: a few fixes of GPS velocity noise
+/// averaged, quick against the ~100 m of height a canopy sinks in it.
+const CORRECT_TAU_S: f32 = 8.0;
 /// The estimates, and the running sums behind them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirData {
@@ -25,9 +35,13 @@ pub struct AirData {
     mean: [f32; 3],
     /// Covariances xx, xy, yy, xz, yz of (vn, ve, |v|²).
     cov: [f32; 5],
-    /// Wind toward north / east, m/s.
+    /// Wind toward north / east, m/s: the fit plus the correction.
     pub wind_n_mps: f32,
     pub wind_e_mps: f32,
+    /// The last good circle fit's wind (north, east), m/s.
+    fit_wind: (f32, f32),
+    /// The along-heading correction (north, east), m/s.
+    correction: (f32, f32),
     /// Airspeed as a multiple of the AIRSPEED_MPS prior.
     airspeed_ratio: f32,
     /// The last solve gave a well-conditioned fit.
@@ -51,6 +65,8 @@ impl AirData {
             cov: [0.0; 5],
             wind_n_mps: 0.0,
             wind_e_mps: 0.0,
+            fit_wind: (0.0, 0.0),
+            correction: (0.0, 0.0),
             airspeed_ratio: 1.0,
             fitted: false,
             fits: 0,
@@ -62,10 +78,15 @@ impl AirData {
         p.get(Param::AirspeedMps) * self.airspeed_ratio
     }
 
+    /// The fitted airspeed over the AIRSPEED_MPS prior (1 before any fit).
+    pub fn airspeed_ratio(&self) -> f32 {
+        self.airspeed_ratio
+    }
+
     /// One fix under canopy: ground velocity (north, east) m/s and the time since the
     /// previous fix.
     #[inline(never)]
-    pub fn update(&mut self, (vn, ve): (f32, f32), dt_s: f32, p: &Params) {
+    pub fn update(&mut self, (vn, ve): (f32, f32), dt_s: f32, correcting: bool, p: &Params) {
         self.fixes = self.fixes.saturating_add(1);
         // Plain averaging while the memory fills, then exponential forgetting.
         let a = (1.0 / self.fixes as f32)
@@ -87,6 +108,31 @@ impl AirData {
             *ci = b * (*ci + a * prod);
         }
         self.solve(p);
+        self.correct((vn, ve), dt_s, correcting, p);
+    }
+
+    /// The along-heading correction from this fix's ground velocity (see the module doc).
+    /// The speed error |v − W| − V is taken as (|v − W|² − V²) / 2V², relative to V: no
+    /// square root on the AVR, and the same fixed point.
+    #[inline(never)]
+    fn correct(&mut self, (vn, ve): (f32, f32), dt_s: f32, correcting: bool, p: &Params) {
+        let (an, ae) = (
+            vn - self.fit_wind.0 - self.correction.0,
+            ve - self.fit_wind.1 - self.correction.1,
+        );
+        if correcting {
+            let va = self.airspeed_mps(p);
+            let va2 = va * va;
+            let k = ((an * an + ae * ae - va2) / va2).clamp(-1.0, 1.0)
+                * (0.5 / CORRECT_TAU_S)
+                * dt_s;
+            self.correction.0 += k * an;
+            self.correction.1 += k * ae;
+        } else if !correcting {
+            self.correction = (0.0, 0.0);
+        }
+        self.wind_n_mps = self.fit_wind.0 + self.correction.0;
+        self.wind_e_mps = self.fit_wind.1 + self.correction.1;
     }
 
     /// The circle fit from the running sums.
@@ -106,8 +152,7 @@ impl AirData {
                 self.mean[2] - 2.0 * (wn * self.mean[0] + we * self.mean[1]) + wn * wn + we * we;
             let ratio = sqrt(r2) / va;
             if (0.5..2.0).contains(&ratio) && wn * wn + we * we < 60.0 * 60.0 {
-                self.wind_n_mps = wn;
-                self.wind_e_mps = we;
+                self.fit_wind = (wn, we);
                 self.airspeed_ratio = ratio;
                 self.fitted = true;
                 self.fits = self.fits.saturating_add(1);
@@ -125,7 +170,7 @@ mod tests {
     fn fly(air: &mut AirData, va: f32, wn: f32, we: f32, rate_dps: f32, secs: u32, p: &Params) {
         for k in 0..secs {
             let (s, c) = sin_cos((k as f32 * rate_dps).to_radians());
-            air.update((wn + va * c, we + va * s), 1.0, p);
+            air.update((wn + va * c, we + va * s), 1.0, false, p);
         }
     }
 
@@ -149,23 +194,28 @@ mod tests {
     }
 
     #[test]
-    fn straight_flight_holds_the_last_estimate_and_before_any_fit_the_prior() {
+    fn straight_flight_learns_the_wind_along_the_heading_only() {
         let p = Params::defaults();
+        let va = p.get(Param::AirspeedMps);
         let mut air = AirData::new();
-        for _ in 0..30 {
-            air.update((8.0, 2.0), 1.0, &p);
+        // Before any fit: 8.2 m/s over ground at the 12.7 m/s prior is a headwind.
+        for _ in 0..60 {
+            air.update((8.0, 2.0), 1.0, true, &p);
         }
         assert!(!air.fitted);
-        assert_eq!((air.wind_n_mps, air.wind_e_mps), (0.0, 0.0));
-        assert_eq!(air.airspeed_mps(&p), p.get(Param::AirspeedMps));
+        assert_eq!(air.airspeed_mps(&p), va);
+        let a = ((8.0 - air.wind_n_mps), (2.0 - air.wind_e_mps));
+        assert!((sqrt(a.0 * a.0 + a.1 * a.1) - va).abs() < 0.05, "{air:?}");
         // Turning: the straight fixes are forgotten (WIND_TAU_S) and the fit takes over.
         fly(&mut air, 10.0, 3.0, 0.0, 20.0, 900, &p);
         assert!(air.fitted);
-        let held = (air.wind_n_mps, air.wind_e_mps);
-        for _ in 0..20 {
-            air.update((13.0, 0.0), 1.0, &p);
+        assert!((air.wind_n_mps - 3.0).abs() < 0.05, "{air:?}");
+        // Flying north, the wind along the heading grows to 5 m/s: learnt in seconds, long
+        // before the fit's memory would.
+        for _ in 0..40 {
+            air.update((15.0, 0.0), 1.0, true, &p);
         }
-        assert!(!air.fitted || (air.wind_n_mps - held.0).abs() < 0.5);
-        assert!((air.wind_n_mps - 3.0).abs() < 0.5, "{air:?}");
+        assert!((air.wind_n_mps - 5.0).abs() < 0.3, "{air:?}");
+        assert!(air.wind_e_mps.abs() < 0.3, "{air:?}");
     }
 }

@@ -129,12 +129,20 @@ pub struct Guidance {
     target: Option<(GeoPoint, f32)>,
     /// North, east of the target, m (terminal leg only).
     target_ne: (f32, f32),
+    /// Ground velocity (north, east) of the last fix `plan` saw, m/s.
+    ground: (f32, f32),
+    /// The last step's course was within ON_COURSE_DEG of its command: flying straight
+    /// (the air-data correction's condition, see `air`).
+    on_course: bool,
 }
 
 /// Longest integration step: after a GPS gap the integrator must not jump.
 const MAX_DT_MS: u32 = 2000;
 /// Beyond this course error a turn planned on one side goes that way, not the short way.
 const FORCED_TURN_DEG: f32 = 120.0;
+/// Within this course error the vehicle flies straight on its command (a few times the
+/// GPS course noise at canopy speeds).
+const ON_COURSE_DEG: f32 = 15.0;
 
 impl Guidance {
     pub const fn new() -> Self {
@@ -148,6 +156,8 @@ impl Guidance {
             terminal_on: false,
             target: None,
             target_ne: (0.0, 0.0),
+            ground: (0.0, 0.0),
+            on_course: false,
         }
     }
 
@@ -156,11 +166,15 @@ impl Guidance {
         self.terminal_on.then_some(self.terminal.stage)
     }
 
+    /// The sink rate scales with the fitted airspeed: both grow as 1/√ρ and as √(wing
+    /// loading), so SINK_MPS (sea level, like AIRSPEED_MPS) holds at any ground altitude.
     fn air_now(&self, p: &Params) -> AirNow {
+        let ratio = self.air.airspeed_ratio();
         AirNow {
             wind: (self.air.wind_n_mps, self.air.wind_e_mps),
-            airspeed_mps: self.air.airspeed_mps(p),
-            sink_mps: p.get(Param::SinkMps),
+            ground: self.ground,
+            airspeed_mps: p.get(Param::AirspeedMps) * ratio,
+            sink_mps: p.get(Param::SinkMps) * ratio,
         }
     }
 
@@ -185,8 +199,10 @@ impl Guidance {
             None => 0.0,
         };
         self.air_last_ms = Some(fix.time_ms);
-        self.air
-            .update((fix.speed_mps * c, fix.speed_mps * s), dt_s, p);
+        self.ground = (fix.speed_mps * c, fix.speed_mps * s);
+        let correcting =
+            self.terminal_on && self.on_course && self.terminal.stage >= Stage::Approach;
+        self.air.update(self.ground, dt_s, correcting, p);
         if self.terminal_on {
             let air = self.air_now(p);
             self.terminal.plan(self.target_ne, fix.height_m, &air, p);
@@ -272,7 +288,7 @@ impl Guidance {
             turn = self.terminal.turn(p);
             self.terminal_on = true;
         }
-        let heading_error_deg = if course_valid {
+        let heading_error_deg: f32 = if course_valid {
             let e = wrap_180(want_deg - inp.course_deg);
             // A turn planned on one side (the half turn to final) goes that way.
             if turn != 0.0 && e.abs() > FORCED_TURN_DEG && e * turn < 0.0 {
@@ -283,6 +299,7 @@ impl Guidance {
         } else {
             0.0
         };
+        self.on_course = course_valid && heading_error_deg.abs() < ON_COURSE_DEG;
         let steer_deg = match inp.command {
             SteerCommand::Seek => {
                 if course_valid {

@@ -44,6 +44,9 @@ fn right(a: V2) -> V2 {
 const CALM_MPS: f32 = 0.5;
 /// Shortest final leg into the wind, s: the pattern is left early enough to fly it.
 const FINAL_S: f32 = 30.0;
+/// The last seconds of the final are flown straight at the target: the course loop is too
+/// slow (≈ 8 s to halve a course error at the default gains) to end an S-turn there.
+const END_S: f32 = 12.0;
 /// Sink in the half turn to final as a multiple of the straight-flight sink (the thesis
 /// parafoil at full servo travel banks ~12°; its sink grows as 1 + 3.1 tan² bank).
 const TURN_SINK_X: f32 = 1.15;
@@ -52,6 +55,14 @@ const TURN_SINK_X: f32 = 1.15;
 const HALF_TURN_X: f32 = 1.4;
 /// Pattern turns are flown this much wider than the tightest turn (the course loop lags).
 const PATTERN_RADIUS_X: f32 = 1.5;
+/// The approach is planned to reach the final with this fraction of its time to spare:
+/// spare height is flown off in S-turns, missing height cannot be made up, so sink and wind
+/// errors of this size leave the vehicle long-then-corrected instead of short.
+const SPARE_FRAC: f32 = 0.12;
+/// S-turns stay within this fraction of the along-course distance left (and within a turn
+/// radius) of the final course, so that the last straight run to the target is a small
+/// correction, not a turn.
+const WEAVE_FRAC: f32 = 0.25;
 
 /// Where in the terminal guidance the vehicle is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -78,6 +89,8 @@ impl Stage {
 pub struct AirNow {
     /// Wind toward (north, east), m/s.
     pub wind: V2,
+    /// Ground velocity (north, east) of the last fix under canopy, m/s.
+    pub ground: V2,
     pub airspeed_mps: f32,
     pub sink_mps: f32,
 }
@@ -92,6 +105,9 @@ pub struct Terminal {
     turn_at_m: f32,
     /// Side (±1 along right(axis)) the S-turns on final are heading to.
     weave: f32,
+    /// The half turn to final is done (the vehicle heads upwind): from then on every turn
+    /// goes the short way, so that an S-turn reversal is not flown as a 240° loop.
+    settled: bool,
 }
 
 impl Default for Terminal {
@@ -107,6 +123,7 @@ impl Terminal {
             axis: (1.0, 0.0),
             turn_at_m: 0.0,
             weave: 1.0,
+            settled: false,
         }
     }
 
@@ -155,7 +172,7 @@ impl Terminal {
     /// The way to turn onto the course when far off it: +1 right, −1 left, 0 the short way.
     /// On final it is the SPIRAL_DIR side the half turn to final was planned on.
     pub fn turn(&self, par: &Params) -> f32 {
-        if self.stage != Stage::Final {
+        if self.stage != Stage::Final || self.settled {
             0.0
         } else if par.get(Param::SpiralDir) < 0.0 {
             -1.0
@@ -183,10 +200,11 @@ impl Terminal {
     /// downwind leg.
     #[inline(never)]
     pub fn plan(&mut self, p: V2, h_m: f32, air: &AirNow, par: &Params) {
+        let w = air.wind;
         if self.stage >= Stage::Final {
+            self.settled |= dot(sub(air.ground, w), self.axis) < 0.0;
             return;
         }
-        let w = air.wind;
         if self.stage < Stage::Approach {
             let wind_mps = norm(w);
             if wind_mps > CALM_MPS {
@@ -226,7 +244,7 @@ impl Terminal {
         let v_final = (sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along).max(1.0);
         let (iv_down, iv_final) = (1.0 / (va + w_along).max(1.0), 1.0 / v_final);
         let turn_min_m = v_final * FINAL_S - w_along * half_turn_s;
-        let t_left_s = h_m / s - TURN_SINK_X * half_turn_s;
+        let t_left_s = (1.0 - SPARE_FRAC) * h_m / s - TURN_SINK_X * half_turn_s;
         let k = 1.0 / (iv_down + iv_final);
         let turn_m = (t_left_s + x * iv_down - w_along * half_turn_s * iv_final) * k;
         if self.stage < Stage::Approach {
@@ -255,14 +273,14 @@ impl Terminal {
         let t_go = h_m.max(2.0) / s;
         let a = sub(scale(p, -1.0 / t_go), w);
         let q2 = dot(a, a);
-        let air_v = if q2 >= va * va {
+        let air_v = if q2 >= va * va || t_go < END_S {
             scale(a, va / sqrt(q2))
         } else {
             let u = self.axis;
             let n = right(u);
             let along = dot(a, u);
             let across = sqrt((va * va - along * along).max(0.0));
-            if self.weave * dot(p, n) > r {
+            if self.weave * dot(p, n) > (WEAVE_FRAC * dot(p, u).abs()).min(r) {
                 self.weave = -self.weave;
             }
             add(scale(u, along), scale(n, self.weave * across))
@@ -316,6 +334,7 @@ mod tests {
     fn air(wind: V2) -> AirNow {
         AirNow {
             wind,
+            ground: (0.0, 0.0),
             airspeed_mps: 10.0,
             sink_mps: 3.0,
         }

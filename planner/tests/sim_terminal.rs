@@ -31,7 +31,8 @@ fn the_wind_estimate_converges_on_a_steady_wind_in_the_pattern() {
         .iter()
         .filter(|s| s.stage == Some(Stage::Pattern))
         .collect();
-    assert!(pattern.len() > 100, "{} pattern fixes", pattern.len());
+    // About a lap (the approach leaves it with SPARE_FRAC of its time to spare).
+    assert!(pattern.len() >= 90, "{} pattern fixes", pattern.len());
     // After the first lap every estimate is within 0.5 m/s of the wind, the airspeed within 5 %.
     f.assert_estimates_converged(&pattern[pattern.len() / 2..], wind);
 }

@@ -3,9 +3,10 @@
 //! feature is on; the results are identical either way.
 
 use super::airframe::Airframe;
-use super::autopilot::{AutopilotSetupError, FirmwareAutopilot};
+use super::autopilot::{AutopilotSetupError, FirmwareAutopilot, SitlAutopilot};
 use super::descent::Descent;
 use super::free_fall::FreeFallBody;
+use super::gps::GpsFix;
 use super::kinematic::{Kinematic, KinematicParams};
 use super::perturbed_wind::PerturbedWind;
 use super::random::{in_disc, normal_pair, run_rng, uniform};
@@ -18,6 +19,7 @@ use super::wind_error::{forecast_error_profile, DrydenGusts, RunWind};
 use crate::atmosphere::density_clamped_kg_m3;
 use crate::geo::{LocalFrame, Ne};
 use crate::wind::{WindField, WindProfile};
+use homeward_firmware::autopilot::{Autopilot, Outputs};
 use homeward_firmware::params::{Param, ParamError};
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -127,6 +129,21 @@ pub fn fly_one(
     seed: u64,
     run: u64,
 ) -> Result<RunResult, SimError> {
+    fly_one_traced(scenario, kin, plan, seed, run, &mut |_, _, _| {})
+}
+
+/// The firmware as one run flies it, shown after every GPS fix it takes.
+pub type FixTrace<'a> = dyn FnMut(f64, &GpsFix, &Autopilot) + 'a;
+
+/// [`fly_one`], calling `trace` after each fix (to see why a run missed).
+pub fn fly_one_traced(
+    scenario: &SimScenario,
+    kin: &KinematicParams,
+    plan: &ReleasePlan,
+    seed: u64,
+    run: u64,
+    trace: &mut FixTrace<'_>,
+) -> Result<RunResult, SimError> {
     let u = &scenario.uncertainty;
     let mut rng = run_rng(seed, run);
     let speed_bias = uniform(&mut rng, -u.wind_speed_mps, u.wind_speed_mps);
@@ -175,8 +192,16 @@ pub fn fly_one(
     if scenario.final_approach == SimFinalMode::Seek {
         params.set(Param::FinalAglM, 0.0)?;
     }
-    let mut autopilot =
-        FirmwareAutopilot::released(scenario.frame, &plan.route, params, scenario.feed, 0.0)?;
+    let mut autopilot = Traced {
+        inner: FirmwareAutopilot::released(
+            scenario.frame,
+            &plan.route,
+            params,
+            scenario.feed,
+            0.0,
+        )?,
+        trace,
+    };
     // The canopy opens facing the first waypoint.
     let first = plan.route.first().copied().unwrap_or((0.0, 0.0, 0.0));
     let heading = (first.1 - release.y).atan2(first.0 - release.x);
@@ -230,6 +255,23 @@ pub fn fly_one(
         flight_time_s: touchdown.time_s,
         landed: touchdown.landed,
     })
+}
+
+/// The firmware autopilot with a look after each fix.
+struct Traced<'a, 'b> {
+    inner: FirmwareAutopilot,
+    trace: &'a mut FixTrace<'b>,
+}
+
+impl SitlAutopilot for Traced<'_, '_> {
+    fn on_fix(&mut self, t_s: f64, fix: &GpsFix) {
+        self.inner.on_fix(t_s, fix);
+        (self.trace)(t_s, fix, &self.inner.firmware);
+    }
+
+    fn outputs(&mut self, t_s: f64) -> Outputs {
+        self.inner.outputs(t_s)
+    }
 }
 
 /// Why an ensemble could not be flown.
