@@ -123,9 +123,8 @@ impl AirData {
         if correcting {
             let va = self.airspeed_mps(p);
             let va2 = va * va;
-            let k = ((an * an + ae * ae - va2) / va2).clamp(-1.0, 1.0)
-                * (0.5 / CORRECT_TAU_S)
-                * dt_s;
+            let k =
+                ((an * an + ae * ae - va2) / va2).clamp(-1.0, 1.0) * (0.5 / CORRECT_TAU_S) * dt_s;
             self.correction.0 += k * an;
             self.correction.1 += k * ae;
         } else if !correcting {
