@@ -250,7 +250,7 @@ fn an_airframe_file_is_read_by_the_caller_and_its_trim_flown() {
     assert!(s.load_airframe("name = \"x\"\n").is_err());
     // The thesis parafoil at twice the mass: √2 faster at the same glide angle.
     let heavier = homeward_planner::sim::airframe::THESIS_PARAFOIL_TOML
-        .replace("mass_kg = 5.0 ", "mass_kg = 10.0 ");
+        .replace("mass_kg = 5.0\n", "mass_kg = 10.0\n");
     s.load_airframe(&heavier).unwrap();
     assert_eq!(s.airframe_file(), None);
     let (c, base) = (s.canopy().unwrap(), example().canopy().unwrap());

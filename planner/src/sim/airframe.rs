@@ -5,18 +5,22 @@
 use serde::Deserialize;
 use thiserror::Error;
 
-/// The thesis parafoil (App. E, rebuilt), shipped as the default airframe.
-pub const THESIS_PARAFOIL_TOML: &str = include_str!("../../airframes/thesis-parafoil.toml");
-/// Nelson's Navion general-aviation airplane, used to validate the integrator.
-pub const NAVION_TOML: &str = include_str!("../../airframes/navion.toml");
+/// The thesis parafoil (App. E, rebuilt), shipped as the default airframe: the file
+/// `planner/airframes/thesis-parafoil.toml` without its comments (build.rs), which say
+/// where every value comes from.
+pub const THESIS_PARAFOIL_TOML: &str =
+    include_str!(concat!(env!("OUT_DIR"), "/thesis-parafoil.toml"));
+/// Nelson's Navion general-aviation airplane, used to validate the integrator (comments
+/// stripped likewise).
+pub const NAVION_TOML: &str = include_str!(concat!(env!("OUT_DIR"), "/navion.toml"));
 /// The airframe a scenario flies when it names none.
 pub const DEFAULT_AIRFRAME: &str = "thesis-parafoil";
 
-/// The text of a shipped airframe by its name (`planner/airframes/NAME.toml`).
+/// The text of a shipped parafoil by its name (`planner/airframes/NAME.toml`): what a
+/// scenario's `[parafoil] airframe` may name (the Navion is an airplane, it has no glide).
 pub fn shipped_toml(name: &str) -> Option<&'static str> {
     match name {
         "thesis-parafoil" => Some(THESIS_PARAFOIL_TOML),
-        "navion" => Some(NAVION_TOML),
         _ => None,
     }
 }
