@@ -175,7 +175,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
     // Scripts and tests wait for this exact line.
     println!("homeward: console at http://{addr}/");
     info!(%addr, data = %cfg.data_dir.display(), "serving");
-    axum::serve(listener, app)
+    axum::serve(api::parse_errors::JsonParseErrors(listener), app)
         .with_graceful_shutdown(async {
             let _ = tokio::signal::ctrl_c().await;
         })

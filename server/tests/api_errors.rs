@@ -1,7 +1,7 @@
 //! Every error the server answers has one shape — JSON `{status, message}` naming what was
 //! wrong — whether a handler, an extractor, the router or a limit produced it (issue 16
-//! item 7): tiles, methods not served, over-long URLs, reversed time windows, unknown
-//! fields, over-long names.
+//! item 7): tiles, methods not served, over-long URLs (ours and hyper's), requests hyper
+//! cannot parse, reversed time windows, unknown fields, over-long names.
 
 mod support;
 
@@ -24,6 +24,16 @@ async fn error_of(resp: reqwest::Response) -> (StatusCode, String) {
     assert_eq!(body.status, status.as_u16());
     assert!(!body.message.is_empty(), "{status} without a message");
     (status, body.message)
+}
+
+/// Sends `request` as raw bytes and reads the answer until the server closes.
+fn raw_request(server: &Server, request: &str) -> String {
+    use std::io::{Read, Write};
+    let mut raw = std::net::TcpStream::connect(server.base.trim_start_matches("http://")).unwrap();
+    raw.write_all(request.as_bytes()).unwrap();
+    let mut answer = String::new();
+    raw.read_to_string(&mut answer).unwrap();
+    answer
 }
 
 async fn new_flight(server: &Server, http: &reqwest::Client) -> Flight {
@@ -74,6 +84,37 @@ async fn router_and_limit_errors_are_json_naming_the_problem() {
     let (status, msg) = error_of(http.get(server.url(&long)).send().await.unwrap()).await;
     assert_eq!(status, StatusCode::URI_TOO_LONG);
     assert!(msg.contains("at most"), "{msg}");
+    // Longer than hyper reads (64 KiB): hyper answers before the router, in the same shape
+    // (sent raw: HTTP clients refuse such URLs themselves).
+    let longer = format!("/api/flights?pad={}", "x".repeat(70_000));
+    let answer = raw_request(
+        &server,
+        &format!("GET {longer} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"),
+    );
+    assert!(
+        answer.starts_with("HTTP/1.1 414 "),
+        "{}",
+        &answer[..answer.len().min(200)]
+    );
+    assert!(
+        answer.contains("content-type: application/json"),
+        "{answer}"
+    );
+    assert!(
+        answer.contains(r#""status":414"#) && answer.contains("at most"),
+        "{answer}"
+    );
+    // A request hyper cannot parse at all.
+    let answer = raw_request(
+        &server,
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nBad Header\r\n\r\n",
+    );
+    assert!(answer.starts_with("HTTP/1.1 400 "), "{answer}");
+    assert!(
+        answer.contains("content-type: application/json"),
+        "{answer}"
+    );
+    assert!(answer.contains(r#""status":400"#), "{answer}");
 }
 
 #[tokio::test(flavor = "multi_thread")]

@@ -100,7 +100,7 @@ pub async fn not_found() -> ApiError {
 }
 
 /// Longest request target (path and query) the API reads. Beyond 64 KiB hyper answers 414
-/// itself, before any of our code runs.
+/// itself, before any of our code runs; `parse_errors` gives that answer the same shape.
 pub const MAX_URI_BYTES: usize = 8 * 1024;
 
 /// Longest error text from axum or tower kept when rewrapping it as JSON.

@@ -13,6 +13,7 @@ mod jobs;
 mod live;
 mod mission;
 pub mod openapi;
+pub mod parse_errors;
 mod plan;
 mod replay;
 mod responses;
