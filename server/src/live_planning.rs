@@ -23,7 +23,6 @@ use homeward_planner::replay::{
 };
 use homeward_planner::scenario::FreeFallSpec;
 use homeward_planner::track::Fix as TrackFix;
-use homeward_planner::units::{MPS_PER_MPH, M_PER_FT};
 use homeward_planner::wind::WindField;
 use homeward_wire::{Fix, GeoPoint, LiveMessage, LivePrediction, Waypoint};
 use serde::Deserialize;
@@ -67,22 +66,30 @@ mod seconds {
 }
 
 impl Default for LivePlanConfig {
-    /// The thesis's numbers: release near 30 km, a parafoil of 15 mph airspeed sinking at
-    /// 4.4 ft/s (sea level); no parachute rate (the planner's default prior).
+    /// Release near 30 km (the thesis), the default airframe's canopy (its glide trim, as
+    /// the planner, the simulator and the demo fly it); no parachute rate (the planner's
+    /// default prior).
     fn default() -> Self {
         Self {
             burst_alt_m: 30_000.0,
             descent_rate_mps: None,
             free_fall: None,
             ground_alt_m: None,
-            canopy: CanopyPerformance {
-                airspeed_mps: 15.0 * MPS_PER_MPH,
-                sink_mps: 4.4 * M_PER_FT,
-                density_scaled: true,
-            },
+            canopy: default_canopy(),
             min_interval: Duration::from_secs(2),
         }
     }
+}
+
+/// The shipped default airframe's trim (its file is pinned by tests: failing to trim it is a
+/// build defect, as `Airframe::thesis_parafoil` says).
+fn default_canopy() -> CanopyPerformance {
+    homeward_planner::scenario::ParafoilSpec::of_airframe(
+        homeward_planner::sim::airframe::DEFAULT_AIRFRAME,
+        homeward_planner::scenario::DeployAlt::Word("auto".into()),
+    )
+    .canopy()
+    .expect("the shipped default airframe trims")
 }
 
 impl LivePlanConfig {

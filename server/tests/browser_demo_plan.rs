@@ -27,13 +27,14 @@ const STATE: &str = "const r = document.getElementById('mission-result'); \
 async fn the_user_plans_the_demo_in_the_console_uploads_it_on_the_pad_and_sees_it_land() {
     let t0 = Instant::now();
     let dir = tempfile::tempdir().unwrap();
-    // 300× in flight; on the pad at most 50× (the vehicle's protocol timeouts), 2000 s of
-    // pad time: the demo's own upload would go after 20 s, the launch after 40 s.
-    let server = Server::start(dir.path(), &["--demo-speed", "300", "--demo-pad-s", "2000"]);
+    // 300× in flight; on the pad at most 50× (the vehicle's protocol timeouts), 3000 s of
+    // pad time: the demo's own upload would go after 30 s, the launch after 60 s (on a busy
+    // machine the console has planned after ~11 s and the upload is done after ~21 s).
+    let server = Server::start(dir.path(), &["--demo-speed", "300", "--demo-pad-s", "3000"]);
     let browser = Browser::start().await;
     browser.client.goto(&server.base).await.unwrap();
     let ready = wait_for(
-        Duration::from_secs(20),
+        Duration::from_secs(25),
         "the demo on the pad and its flight planned in the console",
         || async {
             let v = browser.js(STATE).await;
