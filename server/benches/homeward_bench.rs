@@ -10,8 +10,13 @@
 //!    WebSocket consoles on loopback; latency from writing an epoch into the PTY to each
 //!    console receiving its fix (so it includes decode and the SQLite commit). Target p99 ≤ 50 ms.
 //!
-//! Bounded loops on loopback only; it stops by itself in a few minutes. Name `ingest` or
-//! `fanout` after `--` to run one part only.
+//! 3. Reads under live ingest (issue 16 item 4): the real `homeward` process with a real
+//!    flight imported (EOSS-340-23, ~7,500 fixes), 500 concurrent track reads in waves
+//!    while the tracker PTY delivers an epoch every 50 ms to one console; errors counted
+//!    (target 0), and the fix delay PTY write -> console during the reads (p50, p99).
+//!
+//! Bounded loops on loopback only; it stops by itself in a few minutes. Name `ingest`,
+//! `fanout` or `reads` after `--` to run one part only.
 
 use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
@@ -225,6 +230,9 @@ fn main() {
     if run("fanout") {
         fanout(&runtime);
     }
+    if run("reads") {
+        reads(&runtime);
+    }
 }
 
 fn ingest(runtime: &tokio::runtime::Runtime) {
@@ -274,5 +282,152 @@ fn fanout(runtime: &tokio::runtime::Runtime) {
         );
         let each: Vec<String> = p99s.iter().map(|p| format!("{p:.1}")).collect();
         println!("fan-out: p99 of each trial, ms: {}", each.join(", "));
+    }
+}
+
+const READERS: usize = 500;
+const READ_WAVES: usize = 4;
+const READS_EPOCH_PERIOD: Duration = Duration::from_millis(50);
+
+/// One trial of reads under ingest: (reads done, reads failed, read wall time s, fix
+/// delays ms while reading).
+async fn reads_trial() -> (usize, usize, f64, Vec<f64>) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let shared = std::env::var_os("HOMEWARD_SHARED_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data")
+        });
+    let imported = Command::new(env!("CARGO_BIN_EXE_homeward"))
+        .arg("import")
+        .arg(shared.join("flights/EOSS-340-23.nmea"))
+        .arg("--data-dir")
+        .arg(dir.path())
+        .output()
+        .expect("run homeward import");
+    assert!(
+        imported.status.success(),
+        "import: {}",
+        String::from_utf8_lossy(&imported.stderr)
+    );
+    let pty = homeward_server::demo::open_pty().expect("pty");
+    let mut writer = std::fs::File::from(pty.master.try_clone().expect("dup"));
+    let server = start_server(dir.path(), &format!("{}:9600", pty.slave_path.display()));
+    let http_base = server.base.replacen("ws://", "http://", 1);
+    let (mut ws, _) = tokio_tungstenite::connect_async(format!("{}/api/live", server.base))
+        .await
+        .expect("websocket");
+    let sent: Arc<std::sync::Mutex<Vec<Instant>>> = Arc::default();
+    let first_ms = 1_717_200_000_000_i64; // 2024-06-01 00:00:00 UTC
+    let delays: Arc<std::sync::Mutex<Vec<f64>>> = Arc::default();
+    let reading = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let console = {
+        let (sent, delays, reading) = (sent.clone(), delays.clone(), reading.clone());
+        tokio::spawn(async move {
+            while let Ok(Some(Ok(msg))) =
+                tokio::time::timeout(Duration::from_secs(5), ws.next()).await
+            {
+                let now = Instant::now();
+                let Ok(text) = msg.into_text() else { continue };
+                if let Ok(LiveMessage::Fix { fix, .. }) = serde_json::from_str(&text) {
+                    let i = ((fix.time_ms - first_ms) / 1000) as usize;
+                    let t = sent.lock().ok().and_then(|s| s.get(i).copied());
+                    if let (Some(t), true) = (t, reading.load(std::sync::atomic::Ordering::Relaxed))
+                    {
+                        delays
+                            .lock()
+                            .expect("delays")
+                            .push((now - t).as_secs_f64() * 1000.0);
+                    }
+                }
+            }
+        })
+    };
+    let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let feeder = {
+        let (sent, stop) = (sent.clone(), stop.clone());
+        tokio::spawn(async move {
+            let mut next = tokio::time::interval(READS_EPOCH_PERIOD);
+            let mut i = 0;
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                next.tick().await;
+                sent.lock().expect("sent").push(Instant::now());
+                writer.write_all(epoch(i).as_bytes()).expect("write pty");
+                i += 1;
+            }
+        })
+    };
+    // Let the link start its flight, then read the imported one (flight 1) all at once.
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    let http = reqwest::Client::builder()
+        .pool_max_idle_per_host(READERS)
+        .build()
+        .expect("http client");
+    let url = format!("{http_base}/api/flights/1/track");
+    reading.store(true, std::sync::atomic::Ordering::Relaxed);
+    let start = Instant::now();
+    let (mut done, mut failed) = (0, 0);
+    for _ in 0..READ_WAVES {
+        let wave: Vec<_> = (0..READERS)
+            .map(|_| {
+                let (http, url) = (http.clone(), url.clone());
+                tokio::spawn(async move {
+                    match http.get(&url).send().await {
+                        Ok(r) if r.status().is_success() => r.bytes().await.is_ok(),
+                        _ => false,
+                    }
+                })
+            })
+            .collect();
+        for r in wave {
+            done += 1;
+            if !r.await.unwrap_or(false) {
+                failed += 1;
+            }
+        }
+    }
+    let read_s = start.elapsed().as_secs_f64();
+    reading.store(false, std::sync::atomic::Ordering::Relaxed);
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let _ = feeder.await;
+    drop(server);
+    let _ = console.await;
+    let delays = std::mem::take(&mut *delays.lock().expect("delays"));
+    (done, failed, read_s, delays)
+}
+
+fn reads(runtime: &tokio::runtime::Runtime) {
+    let (mut rates, mut p50s, mut p99s, mut maxes) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut total, mut errors, mut fixes) = (0, 0, 0);
+    for _ in 0..TRIALS {
+        let (done, failed, read_s, mut lat) = runtime.block_on(reads_trial());
+        total += done;
+        errors += failed;
+        rates.push(done as f64 / read_s);
+        lat.sort_by(f64::total_cmp);
+        if lat.is_empty() {
+            println!("reads: no live fix arrived while reading");
+            continue;
+        }
+        fixes += lat.len();
+        p50s.push(percentile(&lat, 0.50));
+        p99s.push(percentile(&lat, 0.99));
+        maxes.push(*lat.last().unwrap_or(&0.0));
+    }
+    println!(
+        "reads: {total} track reads ({READ_WAVES} waves of {READERS} concurrent, ~7,500 fixes each), \
+         {errors} errors (target 0), {:.0} reads/s",
+        median(rates)
+    );
+    if !p50s.is_empty() {
+        println!(
+            "reads: live fixes during the reads ({fixes} in all, one every {} ms): PTY write -> console \
+             p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+            READS_EPOCH_PERIOD.as_millis(),
+            median(p50s),
+            median(p99s),
+            median(maxes)
+        );
     }
 }

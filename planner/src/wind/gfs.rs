@@ -115,8 +115,18 @@ pub struct GfsWind {
 }
 
 impl GfsWind {
-    /// Reads every HGT/UGRD/VGRD isobaric field of a GRIB2 file.
+    /// Reads every HGT/UGRD/VGRD isobaric field of a GRIB2 file. A file that makes the
+    /// GRIB2 reader panic (section lengths past the message's end overflow its arithmetic,
+    /// found by fuzzing, issue 16 item 9) is an error like any unreadable file.
     pub fn from_grib2(bytes: &[u8]) -> Result<Self, GfsError> {
+        std::panic::catch_unwind(|| Self::read_grib2(bytes)).unwrap_or_else(|_| {
+            Err(GfsError::Grib(
+                "its sections do not fit its length (the GRIB2 reader gave up)".into(),
+            ))
+        })
+    }
+
+    fn read_grib2(bytes: &[u8]) -> Result<Self, GfsError> {
         // Section 0: "GRIB", two reserved bytes, the discipline, the edition number.
         match bytes.get(..8) {
             Some(h) if &h[..4] == b"GRIB" && h[7] == 2 => {}
@@ -456,6 +466,18 @@ fn unix_seconds(year: i64, month: i64, day: i64) -> i64 {
 
 #[cfg(test)]
 mod tests {
+    /// A fuzzer's find: a section longer than the message that holds it.
+    #[test]
+    fn a_section_longer_than_its_message_is_an_error_not_a_panic() {
+        let mut f = b"GRIB\0\0\0\x02".to_vec();
+        f.extend_from_slice(&21u64.to_be_bytes());
+        f.extend_from_slice(&21u32.to_be_bytes());
+        f.push(1);
+        f.extend_from_slice(&[0; 16]);
+        f.extend_from_slice(b"7777");
+        assert!(matches!(GfsWind::from_grib2(&f), Err(GfsError::Grib(_))));
+    }
+
     use super::*;
 
     #[test]
