@@ -402,10 +402,18 @@ fn reads(runtime: &tokio::runtime::Runtime) {
     let (mut total, mut errors, mut fixes) = (0, 0, 0);
     for _ in 0..TRIALS {
         let (done, failed, read_s, mut lat) = runtime.block_on(reads_trial());
+        lat.sort_by(f64::total_cmp);
+        if !lat.is_empty() {
+            println!(
+                "reads: trial: {done} reads, {failed} errors, {read_s:.1} s; {} live fixes, p50 {:.1} ms, p99 {:.1} ms",
+                lat.len(),
+                percentile(&lat, 0.50),
+                percentile(&lat, 0.99)
+            );
+        }
         total += done;
         errors += failed;
         rates.push(done as f64 / read_s);
-        lat.sort_by(f64::total_cmp);
         if lat.is_empty() {
             println!("reads: no live fix arrived while reading");
             continue;
