@@ -127,7 +127,7 @@ impl AirData {
                 ((an * an + ae * ae - va2) / va2).clamp(-1.0, 1.0) * (0.5 / CORRECT_TAU_S) * dt_s;
             self.correction.0 += k * an;
             self.correction.1 += k * ae;
-        } else if !correcting {
+        } else {
             self.correction = (0.0, 0.0);
         }
         self.wind_n_mps = self.fit_wind.0 + self.correction.0;

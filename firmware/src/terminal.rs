@@ -62,7 +62,7 @@ const SPARE_FRAC: f32 = 0.12;
 /// S-turns stay within this fraction of the along-course distance left (and within a turn
 /// radius) of the final course, so that the last straight run to the target is a small
 /// correction, not a turn.
-const WEAVE_FRAC: f32 = 0.25;
+const WEAVE_FRAC: f32 = 0.4;
 
 /// Where in the terminal guidance the vehicle is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

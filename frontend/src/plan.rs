@@ -191,8 +191,10 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
             let (regions, alts) = region_rings(&plan);
             view.regions = regions;
             view.corridor_alts_m = alts;
-            view.waypoints = plan
-                .mission()
+            // What the vehicle will fly: the stages above terminal guidance, then the target.
+            let vehicle = plan.vehicle(&scenario);
+            view.waypoints = vehicle
+                .waypoints
                 .into_iter()
                 .map(|m| Waypoint {
                     lat_deg: m.lat_deg,
@@ -200,8 +202,7 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
                     alt_m: m.alt_m,
                 })
                 .collect();
-            view.params = plan
-                .vehicle(&scenario)
+            view.params = vehicle
                 .params
                 .into_iter()
                 .map(|(name, value)| ParamSetting {
@@ -223,13 +224,13 @@ pub fn compute(inputs: &PlanInputs) -> PlanView {
     view
 }
 
-/// What the upload sends for the plan: the route (its last item the final-approach aim, where
-/// the firmware's final spiral starts), the target as the vehicle's home, the parameters.
-/// `None` without a mission.
+/// What the upload sends for the plan: the route (its last item the target, which terminal
+/// guidance homes on), the target again as the vehicle's home, the parameters. `None`
+/// without a mission.
 pub fn mission_request(view: &PlanView) -> Option<MissionRequest> {
-    let (target, route) = view.waypoints.split_last()?;
+    let target = view.waypoints.last()?;
     Some(MissionRequest {
-        waypoints: route.to_vec(),
+        waypoints: view.waypoints.clone(),
         target: Some(*target),
         params: view.params.clone(),
         release_alt_m: view.burst.map(|b| b.2),
@@ -447,29 +448,22 @@ mod tests {
     }
 
     #[test]
-    fn the_upload_ends_the_route_at_the_aim_and_sends_the_target_and_the_plans_parameters() {
+    fn the_upload_ends_the_route_at_the_target_and_sends_it_as_home_with_the_plans_parameters() {
         let v = compute(&PlanInputs::default());
         let r = mission_request(&v).unwrap();
-        assert_eq!(r.waypoints.len() + 1, v.waypoints.len());
+        assert_eq!(r.waypoints, v.waypoints);
         assert_eq!(r.target, v.waypoints.last().copied());
         let param = |n: &str| r.params.iter().find(|p| p.name == n).map(|p| p.value);
         assert_eq!(param("DEPLOY_ALT_M"), v.deploy_alt_m);
         let i = PlanInputs::default();
         assert_eq!(param("CAPTURE_M"), Some(i.capture_radius_m));
         assert_eq!(param("FINAL_AGL_M"), Some(i.final_approach_agl_m));
-        assert_eq!(param("GUIDE_MODE"), Some(0.0), "the spiral the aim is for");
-        // The last waypoint is the aim: at the final-approach height over the target's
-        // ground, not on the target.
-        let aim = r.waypoints.last().unwrap();
-        assert!((aim.alt_m - (i.target_alt_m + i.final_approach_agl_m)).abs() < 1e-6);
-        let t = r.target.unwrap();
-        let d = homeward_planner::geo::ground_distance_m(
-            aim.lat_deg,
-            aim.lon_deg,
-            t.lat_deg,
-            t.lon_deg,
-        );
-        assert!(d > 1.0, "aim {d:.1} m from the target");
+        assert_eq!(param("GUIDE_MODE"), Some(1.0), "terminal guidance homes on the target");
+        // Every stage before the target lies above where terminal guidance takes over.
+        let (t, stages) = r.waypoints.split_last().unwrap();
+        assert!((t.alt_m - i.target_alt_m).abs() < 1e-6);
+        let floor = i.target_alt_m + homeward_planner::mission::TERMINAL_AGL_M;
+        assert!(!stages.is_empty() && stages.iter().all(|w| w.alt_m >= floor));
     }
 
     #[test]

@@ -56,9 +56,15 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The mission to upload: the waypoints down to the aim point, then the target itself.
+    /// The mission to upload: the planner's stages down to where terminal guidance takes
+    /// over (TERMINAL_AGL_M above the target), then the target itself. Left out are the
+    /// stages below that and the planner's last waypoint, the thesis spiral's aim upwind of
+    /// the target: terminal guidance homes on the route's last point and plans its own final
+    /// into the wind.
     pub fn mission(&self) -> Vec<MissionItem> {
         let mut m = self.waypoints.mission();
+        m.pop();
+        m.retain(|w| w.alt_m >= self.target.alt_m + TERMINAL_AGL_M);
         m.push(MissionItem {
             lat_deg: self.target.lat_deg,
             lon_deg: self.target.lon_deg,
@@ -68,11 +74,17 @@ impl Plan {
     }
 }
 
-/// What goes to the vehicle for a plan. The hand-over: the waypoints end at the
-/// final-approach aim (at `final_approach_agl_m` above the target), which is the firmware's
-/// last waypoint — it seeks it, circles over it, and below FINAL_AGL_M spirals down, drifting
-/// onto the target as `final_approach_aim` computed; the target is the vehicle's home, from
-/// whose altitude FINAL_AGL_M counts.
+/// Height above the target from which the vehicle's terminal guidance takes over: the stage
+/// waypoints below it are left out. It covers a lap of the upwind pattern and the approach
+/// (about 400 + 300 m for the thesis parafoil at the firmware defaults), and from it the
+/// canopy reaches ~3 km in still air, far more than the stages' drift leaves to make up.
+pub const TERMINAL_AGL_M: f64 = 1000.0;
+
+/// What goes to the vehicle for a plan. The hand-over: the planner's waypoints down to the
+/// last stage above its final-approach aim, then the target, which is also the vehicle's home
+/// (the ground terminal guidance and FINAL_AGL_M count height from). Once the stages are
+/// flown, the firmware's terminal guidance (GUIDE_MODE 1) homes on the target: an upwind
+/// pattern while there is height to lose, an approach, a final into the wind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehiclePlan {
     pub waypoints: Vec<MissionItem>,
@@ -94,16 +106,13 @@ impl Plan {
         if let Some(p) = &s.parafoil {
             params.push((name(Param::CaptureM), p.capture_radius_m));
             params.push((name(Param::FinalAglM), p.final_approach_agl_m));
-            // The route ends at the spiral's aim, upwind of the target by its drift: terminal
-            // guidance (GUIDE_MODE 1, the firmware's default) would home on the aim instead of
-            // the target, so a plan hands over the thesis's final (issue 11).
-            params.push((name(Param::GuideMode), 0.0));
+            params.push((name(Param::GuideMode), 1.0));
         }
         if s.ascent.cut_alt_m.is_some() {
             params.push((name(Param::CutAltM), self.prediction.burst_alt_m));
         }
         VehiclePlan {
-            waypoints: self.waypoints.mission(),
+            waypoints: self.mission(),
             target: self.target,
             params,
             release_alt_m: self.prediction.burst_alt_m,

@@ -165,8 +165,8 @@ fn out_of_range_and_non_finite_inputs_are_rejected_naming_the_field() {
 }
 
 #[test]
-fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans_parameters() {
-    use homeward_planner::mission::final_approach_aim;
+fn the_vehicle_gets_the_stages_above_terminal_guidance_the_target_and_the_plans_parameters() {
+    use homeward_planner::mission::TERMINAL_AGL_M;
     let mut s = example();
     s.ascent.cut_alt_m = Some(20_000.0);
     let wind = s.wind_field(None).unwrap();
@@ -174,15 +174,23 @@ fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans
     // A cut-down below the burst is the release.
     assert!((plan.prediction.burst.alt_m - 20_000.0).abs() < 1e-3);
     let v = plan.vehicle(&s);
-    let deploy = plan.prediction.deployment.unwrap();
-    let aim = final_approach_aim(&s, wind.as_ref(), deploy.t_s).unwrap();
-    let last = v.waypoints.last().unwrap();
-    // The hand-over: the firmware's last waypoint is where the planner starts the final
-    // spiral (upwind of the target, at the final-approach height), the target is its home.
-    assert!((last.lat_deg - aim.lat_deg).abs() < 1e-9 && (last.lon_deg - aim.lon_deg).abs() < 1e-9);
-    assert_eq!(last.alt_m, aim.alt_m);
-    assert_eq!(v.target, s.target.unwrap());
-    assert_eq!(v.waypoints.len() + 1, plan.mission().len());
+    let target = s.target.unwrap();
+    // The hand-over: the planner's stages down to TERMINAL_AGL_M above the target, then the
+    // target itself (terminal guidance homes on the route's last point), which is also home.
+    let (last, stages) = v.waypoints.split_last().unwrap();
+    assert_eq!(
+        (last.lat_deg, last.lon_deg, last.alt_m),
+        (target.lat_deg, target.lon_deg, target.alt_m)
+    );
+    assert!(stages.iter().all(|w| w.alt_m >= target.alt_m + TERMINAL_AGL_M));
+    let planned = plan.waypoints.mission();
+    assert!(planned.starts_with(stages));
+    // Left out: the stages below it and the planner's final-approach aim (its last point).
+    assert!(!stages.is_empty());
+    assert!(planned[stages.len()..planned.len() - 1]
+        .iter()
+        .all(|w| w.alt_m < target.alt_m + TERMINAL_AGL_M));
+    assert_eq!(v.target, target);
     let p = s.parafoil.as_ref().unwrap();
     assert_eq!(
         v.params,
@@ -190,7 +198,7 @@ fn the_vehicle_gets_the_route_to_the_final_approach_aim_the_target_and_the_plans
             ("DEPLOY_ALT_M", plan.prediction.deploy_alt_m),
             ("CAPTURE_M", p.capture_radius_m),
             ("FINAL_AGL_M", p.final_approach_agl_m),
-            ("GUIDE_MODE", 0.0),
+            ("GUIDE_MODE", 1.0),
             ("CUT_ALT_M", 20_000.0),
         ]
     );

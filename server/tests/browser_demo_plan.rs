@@ -123,6 +123,6 @@ async fn the_user_plans_the_demo_in_the_console_uploads_it_on_the_pad_and_sees_i
         "{landed}"
     );
     // The bound of demo_flight.rs for the demo's own plan: the same plan, the same vehicle.
-    assert!(miss < 400.0, "{landed}");
+    assert!(miss < 50.0, "{landed}");
     browser.close().await;
 }

@@ -92,12 +92,11 @@ async fn with_no_device_the_demo_flight_goes_from_prelaunch_to_landed() {
         "demo: landed {miss:.1} m from the target (tracker's last fix {tracker_miss:.1} m) {:?} at {:?}",
         f.target, f.landing
     );
-    // Flown in a wind 1 m/s off the forecast, ending with the thesis spiral from 304.8 m,
-    // whose drift the plan's aim allows for: a spiral begun over the target instead (the
-    // mission ending there) drifts ~320 m in the forecast's 4.3 m/s low wind alone, and
-    // without the plan the vehicle flies home to the launch, ~30 km away.
+    // Flown in a wind 1 m/s off the forecast; the plan hands over terminal guidance, which
+    // homes on the target below the last stage (issue 12's goal: within 50 m). Without the
+    // plan the vehicle flies home to the launch, ~30 km away.
     assert!(
-        miss < 400.0,
+        miss < 50.0,
         "landed {miss:.0} m from the target; events {:#?}",
         events.iter().map(|e| &e.message).collect::<Vec<_>>()
     );

@@ -192,8 +192,8 @@ async fn upload_is_refused_while_the_autopilot_link_is_silent() {
     );
 }
 
-/// The example scenario's plan as the console would send it: route to the final-approach
-/// aim, the target, the parameters.
+/// The example scenario's plan as the console would send it: the stages, then the target
+/// (also the home), and the parameters.
 fn example_plan() -> (
     homeward_planner::mission::VehiclePlan,
     homeward_wire::MissionRequest,
@@ -223,7 +223,7 @@ fn fix(t_ms: u32, lat_deg: f64, lon_deg: f64, alt_m: f64, climb_mps: f32) -> Fix
 }
 
 #[tokio::test(flavor = "multi_thread")]
-async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the_planned_aim() {
+async fn the_plan_goes_to_the_vehicle_whole_and_its_terminal_guidance_homes_on_the_target() {
     let (_dir, _tracker, vehicle, server) = lossy_server(0.10, 11);
     let id = flight_with_autopilot(&server).await;
     let (plan, req) = example_plan();
@@ -256,7 +256,7 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
 
     let vehicle_state = vehicle.vehicle.clone();
     let deploy_alt_m = plan.params[0].1;
-    let aim = *plan.waypoints.last().unwrap();
+    let final_agl_m = plan.params[2].1;
     let t = plan.target;
     {
         let v = vehicle_state.lock().unwrap();
@@ -269,13 +269,16 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
         assert_eq!(home.alt_m, t.alt_m as f32);
         assert!((f64::from(home.pos.lat_deg_e7) * 1e-7 - t.lat_deg).abs() < 1e-5);
         assert!((f64::from(home.pos.lon_deg_e7) * 1e-7 - t.lon_deg).abs() < 1e-5);
+        // The route ends at the target: terminal guidance homes on its last point.
         let last = *v.ap.mission().items().last().unwrap();
-        assert_eq!(last.alt_m, aim.alt_m as f32);
+        assert_eq!(last.alt_m, t.alt_m as f32);
+        assert!((f64::from(last.pos.lat_deg_e7) * 1e-7 - t.lat_deg).abs() < 1e-5);
+        assert!((f64::from(last.pos.lon_deg_e7) * 1e-7 - t.lon_deg).abs() < 1e-5);
     }
 
     // A flight on scripted fixes handed to the autopilot (its link keeps reporting to the
     // server): up, burst, free fall through the default deployment altitude to the uploaded
-    // one, canopy open, then over the aim and down.
+    // one, canopy open, then over the target and down.
     let (lat0, lon0) = (39.6082, -104.0414);
     let mut now = 100_000_000u32;
     let mut step = |lat: f64, lon: f64, alt: f64, climb: f32| {
@@ -311,16 +314,15 @@ async fn the_plan_goes_to_the_vehicle_whole_and_its_final_approach_starts_at_the
         phase = step(lat0, lon0, alt, -3.0).0;
     }
     assert_eq!(phase, Phase::Control);
-    // Over the aim with height to spare: the final spiral's circle is the aim, not the target.
-    let (phase, nav) = step(aim.lat_deg, aim.lon_deg, aim.alt_m + 1.0, -3.0);
-    assert_eq!(phase, Phase::Spiral);
-    let nav = nav.unwrap();
-    assert!(nav.on_target && nav.in_target_capture);
+    // Below the last stage, over the target with height to spare: the terminal guidance
+    // steers (the handed-over GUIDE_MODE 1), no spiral.
+    let top = t.alt_m + final_agl_m;
+    let (phase, nav) = step(t.lat_deg, t.lon_deg, top + 1.0, -3.0);
+    assert_eq!(phase, Phase::Control);
+    assert!(nav.unwrap().on_target);
+    assert!(vehicle_state.lock().unwrap().ap.stage().is_some());
     // Below the target's ground plus FINAL_AGL_M (counted from the uploaded home): final.
-    assert_eq!(
-        step(aim.lat_deg, aim.lon_deg, aim.alt_m - 1.0, -3.0).0,
-        Phase::Final
-    );
+    assert_eq!(step(t.lat_deg, t.lon_deg, top - 1.0, -3.0).0, Phase::Final);
     // Down 30 m north of the target, and still: landed.
     let (lat_l, lon_l) = (t.lat_deg + 30.0 / 111_195.0, t.lon_deg);
     for _ in 0..12 {

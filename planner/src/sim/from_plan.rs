@@ -84,7 +84,7 @@ pub fn column_wind(
 
 /// The sim ensemble of a planned mission: the scenario's airframe (kinematic model) released
 /// [`RELEASE_ABOVE_M`] above the plan's deployment point, upwind of it by its own free-fall
-/// drift, told the plan's mission (target last), flying the scenario's wind column with its
+/// drift, told the mission and parameters `Plan::vehicle` uploads (target last), flying the scenario's wind column with its
 /// uncertainty set, and the scenario's capture radius and final-approach height.
 pub fn ensemble_from_plan(
     s: &Scenario,
@@ -105,8 +105,9 @@ pub fn ensemble_from_plan(
     );
     let top_m = deploy_alt_m + RELEASE_ABOVE_M + COLUMN_STEP_M;
     let wind = Arc::new(column_wind(wind, deploy.t_s, column, target.alt_m, top_m));
-    let route: Vec<(f64, f64, f64)> = plan
-        .mission()
+    let vehicle = plan.vehicle(s);
+    let route: Vec<(f64, f64, f64)> = vehicle
+        .waypoints
         .iter()
         .map(|m| {
             let Ne {
@@ -127,11 +128,13 @@ pub fn ensemble_from_plan(
         east_m: deploy_e,
     } = frame.to_local(deploy.lat_deg, deploy.lon_deg);
     let (fall_n, fall_e) = free_fall_drift(&airframe, &*wind, &frame, deploy_alt_m);
+    // The parameters exactly as `Plan::vehicle` hands them over (named from the same table).
     let mut params = Params::defaults();
-    params.set(Param::CaptureM, parafoil.capture_radius_m as f32)?;
-    params.set(Param::FinalAglM, parafoil.final_approach_agl_m as f32)?;
-    // As `Plan::vehicle` hands it over: the thesis's spiral from the aim.
-    params.set(Param::GuideMode, 0.0)?;
+    for (name, value) in &vehicle.params {
+        if let Some(p) = Param::from_name(name.as_bytes()) {
+            params.set(p, *value as f32)?;
+        }
+    }
     let scenario = SimScenario {
         airframe,
         frame,
@@ -260,8 +263,8 @@ mod tests {
         assert_eq!(sc.sitl.ground_alt_m, 1500.0);
         let deploy = plan.prediction.deployment.unwrap();
         assert_eq!(sc.deploy_alt_m, deploy.alt_m);
-        // One route point per mission item, the target (frame origin) last.
-        let mission = plan.mission();
+        // One route point per uploaded mission item, the target (frame origin) last.
+        let mission = plan.vehicle(&s).waypoints;
         assert_eq!(e.route.route.len(), mission.len());
         let last = *e.route.route.last().unwrap();
         assert!(last.0.abs() < 1e-6 && last.1.abs() < 1e-6 && last.2 == 1500.0);
@@ -285,10 +288,8 @@ mod tests {
     }
 
     #[test]
-    fn without_errors_the_planned_mission_lands_within_its_final_spiral_drift_of_the_target() {
-        // Deployed at 4 km, as the demo is: from the example's automatic equal point (8.5 km
-        // for the thesis parafoil) the firmware's route following misses by up to 685 m
-        // (issue 12, open).
+    fn without_errors_the_planned_mission_lands_on_the_target() {
+        // Deployed at 4 km, as the demo is.
         let s: Scenario = EXAMPLE
             .replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 4000.0")
             .parse()
@@ -302,16 +303,14 @@ mod tests {
             .map(|i| fly_one(&e.scenario, &kin, &e.route, 7, i).unwrap())
             .collect();
         assert!(results.iter().all(|r| r.landed));
-        // The firmware homes on the mission's last item, the target, and circles within
-        // twice the capture radius of it until FINAL_AGL_M; the final spiral then drifts
-        // with the wind. The planner's aim point sits upwind of the target by that drift
-        // at the airframe's straight-flight sink; spiralling, it sinks faster and drifts less.
-        let aim = e.route.route[e.route.route.len() - 2];
-        let bound_m = aim.0.hypot(aim.1) + 2.0 * s.parafoil.as_ref().unwrap().capture_radius_m;
+        // The firmware flies the stages, then its terminal guidance homes on the target
+        // (the mission's last item): with nothing but GPS noise, within half a turn radius
+        // (AIRSPEED_MPS / TURN_DPS, 81 m at the defaults) of it.
+        let p = &e.scenario.params;
+        let radius_m = f64::from(p.get(Param::AirspeedMps))
+            / f64::from(p.get(Param::TurnDps)).to_radians();
         let worst = summarize(&results, 7).max_miss_m;
-        assert!(
-            worst < bound_m,
-            "missed by {worst:.0} m, bound {bound_m:.0} m"
-        );
+        println!("worst miss {worst:.1} m");
+        assert!(worst < 0.5 * radius_m, "missed by {worst:.0} m");
     }
 }

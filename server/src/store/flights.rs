@@ -174,9 +174,11 @@ impl Store {
     }
 
     /// Each landed flight's landing: the first LANDED status of its autopilot, at the
-    /// autopilot's fix nearest to it in time (both stamped on arrival, so they share one
-    /// clock; the firmware declares LANDED only after LAND_S without moving, so the fixes on
-    /// either side are the landing spot).
+    /// autopilot's first fix from then on (both stamped on arrival, so they share one clock;
+    /// the firmware declares LANDED only after LAND_S without moving, so that fix is the
+    /// landing spot), else its last fix before. Not simply the nearest in time: fixes come
+    /// at the link's rate, and a demo flown faster than real time sends its last airborne
+    /// fix hundreds of metres up the track nearer to the status than the next one.
     async fn flight_landings(&self) -> anyhow::Result<HashMap<i64, GeoPoint>> {
         let rows = sqlx::query!(
             r#"SELECT l.flight_id AS "flight_id!", l.landed_ms AS "landed_ms!: i64",
@@ -185,7 +187,8 @@ impl Store {
                      WHERE phase = 'LANDED' GROUP BY flight_id) l
                JOIN fixes x ON x.id = (SELECT y.id FROM fixes y
                                        WHERE y.flight_id = l.flight_id AND y.source = 'autopilot'
-                                       ORDER BY ABS(y.time_ms - l.landed_ms), y.id LIMIT 1)"#
+                                       ORDER BY y.time_ms < l.landed_ms,
+                                                ABS(y.time_ms - l.landed_ms), y.id LIMIT 1)"#
         )
         .fetch_all(&self.readers)
         .await?;
