@@ -458,7 +458,11 @@ mod tests {
         let i = PlanInputs::default();
         assert_eq!(param("CAPTURE_M"), Some(i.capture_radius_m));
         assert_eq!(param("FINAL_AGL_M"), Some(i.final_approach_agl_m));
-        assert_eq!(param("GUIDE_MODE"), Some(1.0), "terminal guidance homes on the target");
+        assert_eq!(
+            param("GUIDE_MODE"),
+            Some(1.0),
+            "terminal guidance homes on the target"
+        );
         // Every stage before the target lies above where terminal guidance takes over.
         let (t, stages) = r.waypoints.split_last().unwrap();
         assert!((t.alt_m - i.target_alt_m).abs() < 1e-6);

@@ -182,7 +182,9 @@ fn the_vehicle_gets_the_stages_above_terminal_guidance_the_target_and_the_plans_
         (last.lat_deg, last.lon_deg, last.alt_m),
         (target.lat_deg, target.lon_deg, target.alt_m)
     );
-    assert!(stages.iter().all(|w| w.alt_m >= target.alt_m + TERMINAL_AGL_M));
+    assert!(stages
+        .iter()
+        .all(|w| w.alt_m >= target.alt_m + TERMINAL_AGL_M));
     let planned = plan.waypoints.mission();
     assert!(planned.starts_with(stages));
     // Left out: the stages below it and the planner's final-approach aim (its last point).

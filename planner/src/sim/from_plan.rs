@@ -307,8 +307,8 @@ mod tests {
         // (the mission's last item): with nothing but GPS noise, within half a turn radius
         // (AIRSPEED_MPS / TURN_DPS, 81 m at the defaults) of it.
         let p = &e.scenario.params;
-        let radius_m = f64::from(p.get(Param::AirspeedMps))
-            / f64::from(p.get(Param::TurnDps)).to_radians();
+        let radius_m =
+            f64::from(p.get(Param::AirspeedMps)) / f64::from(p.get(Param::TurnDps)).to_radians();
         let worst = summarize(&results, 7).max_miss_m;
         println!("worst miss {worst:.1} m");
         assert!(worst < 0.5 * radius_m, "missed by {worst:.0} m");
