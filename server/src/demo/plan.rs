@@ -280,14 +280,19 @@ mod tests {
     }
 
     #[test]
-    fn the_demo_plan_deploys_at_4_km_cuts_at_12_km_and_ends_at_the_aim_upwind_of_the_target() {
+    fn the_demo_plan_deploys_at_4_km_cuts_at_12_km_and_hands_terminal_guidance_the_target() {
         let p = demo_plan().unwrap();
         let param = |n: &str| p.params.iter().find(|(m, _)| *m == n).map(|(_, v)| *v);
         assert_eq!(param("DEPLOY_ALT_M"), Some(f64::from(DEMO_DEPLOY_ALT_M)));
         assert_eq!(param("CUT_ALT_M"), Some(f64::from(DEMO_CUT_ALT_M)));
-        let aim = p.waypoints.last().unwrap();
-        // The demo's low winds blow east: the final spiral starts west of the target.
-        assert!(aim.lon_deg < p.target.lon_deg);
+        assert_eq!(param("GUIDE_MODE"), Some(1.0));
+        // The route ends on the target itself, which terminal guidance homes on.
+        let last = p.waypoints.last().unwrap();
+        assert_eq!(
+            (last.lat_deg, last.lon_deg, last.alt_m),
+            (p.target.lat_deg, p.target.lon_deg, p.target.alt_m)
+        );
+        assert!(p.waypoints.len() > 1, "stages above terminal guidance");
         assert_eq!(p.target.alt_m, LAUNCH_ALT_M);
     }
 }
