@@ -12,10 +12,10 @@
 //!
 //! The fit remembers WIND_TAU_S of descent, longer than the approach and final legs, and
 //! learns nothing on their straight legs, where the wind still changes with height. So there
-//! (the caller says when: on those legs, flying straight) a faster correction rides on it: the airspeed is known, so the
-//! ground velocity fixes the wind along the heading (W = v − V·(v − W)/|v − W|); the
-//! correction follows that component with CORRECT_TAU_S and keeps the cross-heading one,
-//! which straight flight cannot observe. In the pattern's turns the fit alone is better: the
+//! (the caller says when: on those legs, flying straight) a faster correction rides on it:
+//! the airspeed is known, so the ground velocity fixes the wind along the heading
+//! (W = v − V·(v − W)/|v − W|); the correction follows that component with CORRECT_TAU_S and
+//! keeps the cross-heading one, which straight flight cannot observe. In the pattern's turns the fit alone is better: the
 //! canopy's banked airspeed is not the one the fit averaged over its laps.
 
 use crate::mathf::sqrt;
@@ -116,11 +116,11 @@ impl AirData {
     /// square root on the AVR, and the same fixed point.
     #[inline(never)]
     fn correct(&mut self, (vn, ve): (f32, f32), dt_s: f32, correcting: bool, p: &Params) {
-        let (an, ae) = (
-            vn - self.fit_wind.0 - self.correction.0,
-            ve - self.fit_wind.1 - self.correction.1,
-        );
         if correcting {
+            let (an, ae) = (
+                vn - self.fit_wind.0 - self.correction.0,
+                ve - self.fit_wind.1 - self.correction.1,
+            );
             let va = self.airspeed_mps(p);
             let va2 = va * va;
             let k =

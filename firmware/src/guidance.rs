@@ -169,12 +169,11 @@ impl Guidance {
     /// The sink rate scales with the fitted airspeed: both grow as 1/√ρ and as √(wing
     /// loading), so SINK_MPS (sea level, like AIRSPEED_MPS) holds at any ground altitude.
     fn air_now(&self, p: &Params) -> AirNow {
-        let ratio = self.air.airspeed_ratio();
         AirNow {
             wind: (self.air.wind_n_mps, self.air.wind_e_mps),
             ground: self.ground,
-            airspeed_mps: p.get(Param::AirspeedMps) * ratio,
-            sink_mps: p.get(Param::SinkMps) * ratio,
+            airspeed_mps: self.air.airspeed_mps(p),
+            sink_mps: p.get(Param::SinkMps) * self.air.airspeed_ratio(),
         }
     }
 
@@ -288,7 +287,7 @@ impl Guidance {
             turn = self.terminal.turn(p);
             self.terminal_on = true;
         }
-        let heading_error_deg: f32 = if course_valid {
+        let heading_error_deg = if course_valid {
             let e = wrap_180(want_deg - inp.course_deg);
             // A turn planned on one side (the half turn to final) goes that way.
             if turn != 0.0 && e.abs() > FORCED_TURN_DEG && e * turn < 0.0 {

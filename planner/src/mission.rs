@@ -80,8 +80,8 @@ impl Plan {
 /// canopy reaches ~3 km in still air, far more than the stages' drift leaves to make up.
 pub const TERMINAL_AGL_M: f64 = 1000.0;
 
-/// What goes to the vehicle for a plan. The hand-over: the planner's waypoints down to the
-/// last stage above its final-approach aim, then the target, which is also the vehicle's home
+/// What goes to the vehicle for a plan. The hand-over: [`Plan::mission`], the planner's stages
+/// down to TERMINAL_AGL_M above the target, then the target, which is also the vehicle's home
 /// (the ground terminal guidance and FINAL_AGL_M count height from). Once the stages are
 /// flown, the firmware's terminal guidance (GUIDE_MODE 1) homes on the target: an upwind
 /// pattern while there is height to lose, an approach, a final into the wind.

@@ -84,8 +84,8 @@ pub fn column_wind(
 
 /// The sim ensemble of a planned mission: the scenario's airframe (kinematic model) released
 /// [`RELEASE_ABOVE_M`] above the plan's deployment point, upwind of it by its own free-fall
-/// drift, told the mission and parameters `Plan::vehicle` uploads (target last), flying the scenario's wind column with its
-/// uncertainty set, and the scenario's capture radius and final-approach height.
+/// drift, told the mission and parameters `Plan::vehicle` uploads (target last), flying the
+/// scenario's wind column with its uncertainty set.
 pub fn ensemble_from_plan(
     s: &Scenario,
     plan: &Plan,

@@ -286,16 +286,17 @@ impl SimScenario {
         }
         // The air mass ends at (n, e) after t: the still-air flight must make up the rest.
         let (gap_n, gap_e, total_t) = (-n, -e, t.max(1e-9));
-        // Under terminal guidance the stages end where it takes over, as `Plan::vehicle` hands
-        // them over.
-        let floor = if self.params.get(Param::GuideMode) >= 0.5 {
-            base + crate::mission::TERMINAL_AGL_M
-        } else {
-            base
-        };
+        // Under terminal guidance the stages end where it takes over, as in `Plan::mission`.
+        let terminal = self.params.get(Param::GuideMode) >= 0.5;
+        let floor = base
+            + if terminal {
+                crate::mission::TERMINAL_AGL_M
+            } else {
+                0.0
+            };
         let mut route: Vec<(f64, f64, f64)> = stages
             .iter()
-            .filter(|s| s.3 > floor)
+            .filter(|s| s.3 > base && s.3 >= floor)
             .map(|&(n, e, t, alt)| (n + gap_n * t / total_t, e + gap_e * t / total_t, alt))
             .collect();
         route.push((0.0, 0.0, base));
