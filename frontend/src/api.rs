@@ -96,6 +96,20 @@ pub async fn track(
     get(&url).await
 }
 
+/// The flight's sources (tracker, payloads, chase car), its primary first. Read as plain
+/// JSON: `FlightSources`' own decoder would cost the console's wasm 7 KB.
+pub async fn sources(flight_id: i64) -> Vec<Source> {
+    let v: serde_json::Value = get(&format!("/api/flights/{flight_id}/sources"))
+        .await
+        .unwrap_or_default();
+    let name = |s: &serde_json::Value| s.as_str()?.parse().ok();
+    let listed = v["sources"].as_array().into_iter().flatten();
+    name(&v["primary"])
+        .into_iter()
+        .chain(listed.filter_map(|s| name(&s["source"])))
+        .collect()
+}
+
 pub async fn events(flight_id: i64) -> Result<Vec<FlightEvent>, ApiFailure> {
     get(&format!("/api/flights/{flight_id}/events")).await
 }

@@ -164,6 +164,8 @@ pub fn app() -> Html {
         pending: Vec::new(),
         target: (0.0, 0.0),
         tracker: Vec::new(),
+        sources: Vec::new(),
+        primary: "tracker".into(),
         flight_start_ms: None,
         live_reported_ms: Default::default(),
     })

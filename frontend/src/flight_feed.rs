@@ -25,6 +25,11 @@ pub struct Shared {
     pub pending: Vec<(Source, Fix)>,
     pub target: (f64, f64),
     pub tracker: Vec<Fix>,
+    /// The shown flight's sources (tracker and autopilot always; payloads, chase car).
+    pub sources: Vec<Source>,
+    /// The source the others are measured from: the flight's primary as the server says
+    /// (the tracker or payload with most fixes), else the tracker.
+    pub primary: String,
     /// Time of the shown flight's first fix (replay positions count from it).
     pub flight_start_ms: Option<i64>,
     /// When each flight last got a live fix reported to the panels (page clock, ms).
@@ -35,9 +40,6 @@ pub type SharedRef = Rc<RefCell<Shared>>;
 
 /// A flight's live activity is reported to the flights list at most this often, ms.
 const LIVE_REPORT_MS: i64 = 5_000;
-
-/// Sources whose tracks the console draws.
-const SOURCES: [Source; 2] = [Source::Tracker, Source::Autopilot];
 
 /// Most points of the altitude chart.
 const CHART_POINTS: usize = 400;
@@ -92,8 +94,16 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         return;
     };
     let same = shared.borrow().flight_id == Some(id);
+    let listed = api::sources(id).await;
+    let primary = listed.first().cloned();
+    let mut sources = vec![Source::Tracker, Source::Autopilot];
+    for l in listed {
+        if !sources.contains(&l) {
+            sources.push(l);
+        }
+    }
     let mut tracks = Vec::new();
-    for source in SOURCES {
+    for source in sources.clone() {
         let from_ms = if same {
             let s = shared.borrow();
             let last = if source == Source::Tracker {
@@ -122,6 +132,8 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     let pending = std::mem::take(&mut s.pending);
     let new_flight = s.flight_id != Some(id);
     s.flight_id = Some(id);
+    s.sources = sources;
+    s.primary = primary.unwrap_or(Source::Tracker).to_string();
     if new_flight {
         s.tracker.clear();
         if let Some(m) = s.map.as_mut() {
@@ -163,6 +175,7 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         ));
     }
     publish(&s, &dispatch, true);
+    publish_apart(&s, &dispatch);
 }
 
 /// Shows the flight as it was at `cut_ms` (a replay starting or seeking): the tracks are
@@ -183,7 +196,8 @@ pub async fn show_until(
         }
     }
     let mut tracks = Vec::new();
-    for source in SOURCES {
+    let sources = shared.borrow().sources.clone();
+    for source in sources {
         let mut fixes = api::track(flight_id, &source, None, None)
             .await
             .map(|t| t.fixes)
@@ -208,6 +222,7 @@ pub async fn show_until(
         apply_fix(&mut s, flight_id, &source, fix);
     }
     publish(&s, &dispatch, true);
+    publish_apart(&s, &dispatch);
 }
 
 /// The shown fixes followed by the fetched ones that are newer than the last shown: what
@@ -219,10 +234,25 @@ pub fn refilled(shown: &[Fix], fetched: Vec<Fix>) -> Vec<Fix> {
     all
 }
 
+/// How far the sources are from the primary, for the status panel.
+fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
+    let Some(m) = s.map.as_ref() else { return };
+    let lasts: Vec<(&str, &Fix)> = s
+        .sources
+        .iter()
+        .filter_map(|x| Some((x.as_str(), m.last(x.as_str())?)))
+        .collect();
+    let apart = telemetry::apart(&s.primary, &lasts);
+    dispatch.dispatch(Action::Apart(s.primary.clone(), apart));
+}
+
 /// Draws one live fix of the shown flight (newer than what is drawn).
 fn apply_fix(s: &mut Shared, flight_id: i64, source: &Source, fix: Fix) {
     if s.flight_id != Some(flight_id) {
         return;
+    }
+    if !s.sources.contains(source) {
+        s.sources.push(source.clone());
     }
     if *source == Source::Tracker {
         if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
@@ -282,6 +312,9 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
                     apply_fix(&mut s, flight_id, &source, fix);
                     if source == Source::Tracker {
                         publish(&s, dispatch, false);
+                    }
+                    if source != Source::Autopilot {
+                        publish_apart(&s, dispatch);
                     }
                     false
                 } else if s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id) {

@@ -65,6 +65,11 @@ pub mod colour {
     pub const UNGUIDED: &str = "#7f7f7f";
     pub const TRACKER: &str = "#d62728";
     pub const AUTOPILOT: &str = "#17becf";
+    pub const CHASE: &str = "#333333";
+    /// Payloads (APRS callsigns, UKHAS payloads, sondes), one each in the order drawn.
+    pub const PAYLOADS: [&str; 6] = [
+        "#6a3d9a", "#ff7f00", "#1b9e77", "#e7298a", "#a6761d", "#1f78b4",
+    ];
     pub const LIVE_LANDING: &str = "#8c564b";
     pub const LIVE_RELEASE: &str = "#ff9896";
     pub const SCATTER: &str = "#bcbd22";
@@ -104,8 +109,14 @@ pub const LEGEND: [(LayerId, &str, &[&str]); 9] = [
     ),
     (
         LayerId::Live,
-        "Live tracker and autopilot",
-        &[colour::TRACKER, colour::AUTOPILOT],
+        "Live tracks: tracker, autopilot, chase car, payloads",
+        &[
+            colour::TRACKER,
+            colour::AUTOPILOT,
+            colour::CHASE,
+            colour::PAYLOADS[0],
+            colour::PAYLOADS[1],
+        ],
     ),
     (
         LayerId::LivePrediction,
@@ -678,17 +689,25 @@ impl MapView {
     fn track(&mut self, source: &str) -> &mut LiveTrack {
         let map = self.map.clone();
         let group = self.groups[&LayerId::Live].clone();
+        // Payloads take the palette's colours in the order they are first drawn.
+        let own = ["tracker", "autopilot", "chase"];
+        let payloads = self
+            .live
+            .keys()
+            .filter(|s| !own.contains(&s.as_str()))
+            .count();
         self.live.entry(source.to_string()).or_insert_with(|| {
-            let shade = if source == "autopilot" {
-                colour::AUTOPILOT
-            } else {
-                colour::TRACKER
+            let shade = match source {
+                "tracker" => colour::TRACKER,
+                "autopilot" => colour::AUTOPILOT,
+                "chase" => colour::CHASE,
+                _ => colour::PAYLOADS[payloads % colour::PAYLOADS.len()],
             };
             let line = Polyline::new_with_options(
                 &js_sys::Array::new(),
                 &line_opts(shade, &format!("hw-track hw-track-{source}"), 3.0, None),
             );
-            tip(&line, &format!("Track reported by the {source}"));
+            tip(&line, &format!("Track reported by {source}"));
             group.add_layer(line.unchecked_ref());
             let _ = map;
             LiveTrack {
@@ -767,6 +786,11 @@ impl MapView {
         }
     }
 
+    /// A source's newest fix drawn.
+    pub fn last(&self, source: &str) -> Option<&Fix> {
+        self.live.get(source)?.fixes.last()
+    }
+
     /// Centres on a newly shown flight at the zoom used to follow one.
     fn center_on(&self, fix: &Fix) {
         self.map
@@ -806,10 +830,10 @@ impl MapView {
             .alt_m
             .map(|a| format!(", {}", units::altitude(a, u)))
             .unwrap_or_default();
-        let what = if payload {
-            "Payload (tracker)"
-        } else {
-            "Autopilot"
+        let what = match source {
+            "tracker" => "Payload (tracker)",
+            "autopilot" => "Autopilot",
+            s => s,
         };
         call(
             &m,

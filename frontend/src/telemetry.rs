@@ -155,6 +155,24 @@ pub fn chase_leg(car: (f64, f64), car_speed_mps: Option<f64>, to: (f64, f64)) ->
     }
 }
 
+/// Cross-check of a flight's sources: how far each source's newest fix is from the
+/// primary's newest, m, in the order given. Two trackers on one balloon should agree; the
+/// chase car's figure is how far it has to go. The autopilot rides the payload and is left
+/// out; empty until the primary has a fix.
+pub fn apart(primary: &str, lasts: &[(&str, &Fix)]) -> Vec<(String, f64)> {
+    let Some((_, p)) = lasts.iter().find(|(s, _)| *s == primary) else {
+        return Vec::new();
+    };
+    lasts
+        .iter()
+        .filter(|(s, _)| *s != primary && *s != "autopilot")
+        .map(|(s, f)| {
+            let d = ground_distance_m(p.lat_deg, p.lon_deg, f.lat_deg, f.lon_deg);
+            (s.to_string(), d)
+        })
+        .collect()
+}
+
 /// Predicted burst and landing times (Unix ms) and the whole flight's duration.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Times {
@@ -275,6 +293,28 @@ mod tests {
         let s = flight_state(&fixes, Some((0.0, 1.0)));
         assert!((s.bearing_to_target_deg.unwrap() - 90.0).abs() < 1e-9);
         assert!((s.distance_to_target_m.unwrap() - 111_195.08).abs() < 1.0);
+    }
+
+    #[test]
+    fn each_source_is_measured_from_the_primary_and_the_autopilot_is_left_out() {
+        let (p, q, car, ap) = (
+            fix(0, 39.0, -104.0, 9000.0),
+            fix(5, 39.001, -104.0, 9010.0),
+            fix(3, 38.0, -104.0, 1600.0),
+            fix(4, 39.5, -104.0, 9000.0),
+        );
+        let lasts = [
+            ("W3EAX-11", &q),
+            ("chase", &car),
+            ("autopilot", &ap),
+            ("W3EAX-10", &p),
+        ];
+        let d = apart("W3EAX-10", &lasts);
+        let names: Vec<&str> = d.iter().map(|(s, _)| s.as_str()).collect();
+        assert_eq!(names, ["W3EAX-11", "chase"]);
+        assert!((d[0].1 - 111.195).abs() < 0.01, "{d:?}");
+        assert!((d[1].1 - 111_195.08).abs() < 1.0, "{d:?}");
+        assert!(apart("LetFik2", &lasts).is_empty());
     }
 
     #[test]

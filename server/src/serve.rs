@@ -146,6 +146,7 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         replays: Default::default(),
         planner: Default::default(),
         allowed_hosts: api::AllowedHosts(std::sync::Arc::new(allowed_hosts)),
+        primary: api::Primary(cfg.primary.clone()),
         document: Default::default(),
         tiles: Tiles(tiles),
         console: ConsoleConfig {

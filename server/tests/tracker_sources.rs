@@ -12,24 +12,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use futures_util::StreamExt;
 use homeward_server::decode::aprs::{encode_ax25, parse_tnc2};
 use homeward_server::decode::aprs_codec::kiss;
-use homeward_wire::{Fix, FlightSources, LinkHealth, LiveMessage};
-use support::{epoch, shared_data, wait_for, FakeSerial, Server};
+use homeward_wire::{FlightSources, LinkHealth};
+use support::{epoch, live_fixes_until, ns95_packets, shared_data, wait_for, FakeSerial, Server};
 use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
 use tokio::net::{TcpListener, TcpStream};
-
-/// The first `n` packets of a tracker's aprs.fi export, as TNC2 lines without the arrival time.
-fn ns95_packets(call: &str, n: usize) -> Vec<String> {
-    std::fs::read_to_string(shared_data().join(format!("aprs/{call}_raw_NS95.txt")))
-        .unwrap()
-        .lines()
-        .filter(|l| l.contains(":/"))
-        .take(n)
-        .map(|l| l.split_once(": ").unwrap().1.to_string())
-        .collect()
-}
 
 /// `n` LetFik2 sentences from above 10 km.
 fn letfik2_sentences(n: usize) -> Vec<String> {
@@ -50,9 +38,6 @@ fn free_udp_port() -> u16 {
         .unwrap()
         .port()
 }
-
-type Ws =
-    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
 
 /// Sends datagrams from another thread every 200 ms until dropped: the server may not be
 /// listening yet when the first goes out.
@@ -79,29 +64,6 @@ impl Drop for Resender {
     fn drop(&mut self) {
         self.0.store(true, Ordering::Relaxed);
     }
-}
-
-/// Collects live fixes by source until every source in `want` has at least one; also the
-/// flight they belong to.
-async fn fixes_from(ws: &mut Ws, want: &[&str]) -> (i64, BTreeMap<String, Vec<Fix>>) {
-    let mut got: BTreeMap<String, Vec<Fix>> = BTreeMap::new();
-    let mut flight = 0;
-    while !want.iter().all(|w| got.contains_key(*w)) {
-        let msg = tokio::time::timeout(Duration::from_secs(20), ws.next())
-            .await
-            .unwrap_or_else(|_| panic!("live fixes of {want:?} in time; got {:?}", got.keys()));
-        let text = msg.unwrap().unwrap().into_text().unwrap();
-        if let LiveMessage::Fix {
-            flight_id,
-            source,
-            fix,
-        } = serde_json::from_str(&text).unwrap()
-        {
-            flight = flight_id;
-            got.entry(source.to_string()).or_default().push(fix);
-        }
-    }
-    (flight, got)
 }
 
 async fn links(server: &Server) -> BTreeMap<String, LinkHealth> {
@@ -151,6 +113,9 @@ async fn kiss_serial_aprs_is_ukhas_serial_payload_summary_and_gpsd_reach_the_liv
             &format!("gpsd:{}", gpsd.local_addr().unwrap()),
             "--callsign",
             "W3EAX-10,W3EAX-11,LetFik2,HORUS-V2",
+            // Callsigns are case-insensitive: this is W3EAX-11.
+            "--primary",
+            "w3eax-11",
         ],
     );
     let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
@@ -196,27 +161,38 @@ async fn kiss_serial_aprs_is_ukhas_serial_payload_summary_and_gpsd_reach_the_liv
         .await
         .unwrap();
 
-    let (flight, got) = fixes_from(
-        &mut ws,
-        &["W3EAX-10", "W3EAX-11", "LetFik2", "HORUS-V2", "chase"],
-    )
+    let (flight, got) = live_fixes_until(&mut ws, None, |got| {
+        ["W3EAX-10", "W3EAX-11", "LetFik2", "HORUS-V2", "chase"]
+            .iter()
+            .all(|w| got.contains_key(*w))
+    })
     .await;
     assert!((got["W3EAX-10"][0].lat_deg - (39.0 + 42.06 / 60.0)).abs() < 1e-6);
     assert!((got["LetFik2"][0].alt_m.unwrap()) > 10_000.0);
     assert!((got["HORUS-V2"][0].speed_mps.unwrap() - 10.0).abs() < 1e-9);
     assert_eq!(got["chase"][0].alt_m, Some(250.0));
 
-    // Two trackers on one balloon, cross-checked: minutes and a few km apart at most.
-    let sources: FlightSources =
-        reqwest::get(server.url(&format!("/api/flights/{flight}/sources?primary=W3EAX-11")))
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+    // Two trackers on one balloon, cross-checked against the server's primary (W3EAX-10
+    // has more fixes: 3, W3EAX-11's second packet is a digipeated copy) unless asked for
+    // another, by a name in any case.
+    let sources_of = |query: &'static str| {
+        let url = server.url(&format!("/api/flights/{flight}/sources{query}"));
+        async move {
+            let s: FlightSources = reqwest::get(url).await.unwrap().json().await.unwrap();
+            s
+        }
+    };
+    let asked = sources_of("?primary=w3eax-10").await;
+    assert_eq!(asked.primary.as_ref().map(|p| p.as_str()), Some("W3EAX-10"));
+    let sources = sources_of("").await;
     assert_eq!(
         sources.primary.as_ref().map(|p| p.as_str()),
         Some("W3EAX-11")
+    );
+    assert_eq!(
+        support::track(&server, flight, "w3eax-10").await.len(),
+        3,
+        "a track asked for by its callsign in lower case"
     );
     let by_source: BTreeMap<_, _> = sources
         .sources
@@ -312,7 +288,12 @@ async fn tnc2_serial_kiss_over_tcp_ukhas_over_udp_and_an_nmea_chase_car_reach_th
     // One sentence a datagram, without a line break, as gateways send them.
     let resend = Resender::start(ukhas_port, letfik2_sentences(2));
 
-    let (_, got) = fixes_from(&mut ws, &["W3EAX-10", "W3EAX-11", "LetFik2", "chase"]).await;
+    let (_, got) = live_fixes_until(&mut ws, None, |got| {
+        ["W3EAX-10", "W3EAX-11", "LetFik2", "chase"]
+            .iter()
+            .all(|w| got.contains_key(*w))
+    })
+    .await;
     assert!(got["W3EAX-11"][0].alt_m.unwrap() > 700.0);
     assert!((got["chase"][0].lat_deg - 39.7).abs() < 1e-6);
     let health = links(&server).await;

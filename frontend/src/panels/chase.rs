@@ -82,6 +82,15 @@ fn copy_to_clipboard(text: &str, dispatch: &UseReducerDispatcher<Ui>) {
     }
 }
 
+/// "W3EAX-10 ↔ W3EAX-11 87 m · W3EAX-10 ↔ chase 12.34 km".
+fn apart_text(ui: &Ui) -> String {
+    let (primary, d) = &ui.apart;
+    let each = d
+        .iter()
+        .map(|(s, m)| format!("{primary} ↔ {s} {}", units::distance(*m, ui.units)));
+    each.collect::<Vec<_>>().join(" · ")
+}
+
 /// The payload's position and the times, for the status panel.
 pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     let (t, source) = times(ui);
@@ -101,6 +110,10 @@ pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                     <a id="payload-osm" target="_blank" rel="noopener"
                         href={format!("https://www.openstreetmap.org/?mlat={lat:.6}&mlon={lon:.6}#map=14/{lat:.5}/{lon:.5}")}>{"map"}</a>
                 </div>
+            }
+            if !ui.apart.1.is_empty() {
+                <div id="apart" class="times" title="distance of each source's newest fix from the primary's">
+                    { apart_text(ui) }</div>
             }
             <div id="times" class="times" data-source={source}>
                 <span title={format!("{source} burst time")}>{"burst "}<b id="time-burst">{ clock(t.burst_ms) }</b></span>

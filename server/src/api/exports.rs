@@ -87,7 +87,7 @@ async fn export_file(
     format: Format,
 ) -> Result<impl IntoResponse, ApiError> {
     let source = q.source.unwrap_or(Source::Tracker);
-    super::sources::check_source(&store, id, &source).await?;
+    let source = super::sources::check_source(&store, id, &source).await?;
     let flight = store
         .flight(id)
         .await?

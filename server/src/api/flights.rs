@@ -147,7 +147,7 @@ async fn delete(
 async fn track(
     State(store): State<Store>,
     Path(id): Path<i64>,
-    Query(q): Query<TrackQuery>,
+    Query(mut q): Query<TrackQuery>,
 ) -> Result<Json<Track>, ApiError> {
     if let (Some(from), Some(to)) = (q.from_ms, q.to_ms) {
         if from > to {
@@ -160,7 +160,7 @@ async fn track(
         return Err(ApiError::bad_request("max_points must be at least 1"));
     }
     if let Some(s) = &q.source {
-        super::sources::check_source(&store, id, s).await?;
+        q.source = Some(super::sources::check_source(&store, id, s).await?);
     }
     require_flight(&store, id).await?;
     Ok(Json(Track {

@@ -33,7 +33,7 @@ use utoipa_axum::router::OpenApiRouter;
 pub use access::AllowedHosts;
 pub use error::ApiError;
 pub(crate) use mission::send as send_mission;
-pub use state::AppState;
+pub use state::{AppState, Primary};
 
 use crate::auth::Token;
 

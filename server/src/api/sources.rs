@@ -9,7 +9,7 @@ use utoipa_axum::routes;
 
 use super::extract::{Json, Path, Query};
 use super::responses::{FlightId, NoFlight};
-use super::{ApiError, AppState};
+use super::{ApiError, AppState, Primary};
 use crate::store::{Store, TrackQuery};
 
 pub fn reads() -> OpenApiRouter<AppState> {
@@ -19,20 +19,35 @@ pub fn reads() -> OpenApiRouter<AppState> {
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 struct SourcesQuery {
-    /// The source to cross-check the others against [default: the payload with most fixes].
+    /// The source to cross-check the others against, its name in any case [default: the
+    /// server's primary (`--primary`) when the flight has it, else the tracker or payload with most fixes].
     #[param(inline)]
     primary: Option<Source>,
 }
 
-/// A source a track or an export may be asked for: a link's own (`tracker`, `autopilot`,
-/// `chase`, with or without fixes yet) or any payload the flight has fixes from.
-pub(super) async fn check_source(store: &Store, id: i64, source: &Source) -> Result<(), ApiError> {
+/// The flight's own spelling of a source asked for by name in any case (callsigns are
+/// case-insensitive: `w3eax-11` is `W3EAX-11`), when it is one of `sources`.
+fn spelled<'a>(sources: impl IntoIterator<Item = &'a Source>, asked: &Source) -> Option<Source> {
+    sources
+        .into_iter()
+        .find(|s| s.as_str().eq_ignore_ascii_case(asked.as_str()))
+        .cloned()
+}
+
+/// A source a track or an export may be asked for, as the flight spells it: a link's own
+/// (`tracker`, `autopilot`, `chase`, with or without fixes yet) or any payload the flight
+/// has fixes from, its name in any case.
+pub(super) async fn check_source(
+    store: &Store,
+    id: i64,
+    source: &Source,
+) -> Result<Source, ApiError> {
     if !source.is_payload() {
-        return Ok(());
+        return Ok(source.clone());
     }
     let sources = store.sources(id).await?;
-    if sources.iter().any(|(s, _)| s == source) {
-        return Ok(());
+    if let Some(s) = spelled(sources.iter().map(|(s, _)| s), source) {
+        return Ok(s);
     }
     let payloads: Vec<&str> = sources
         .iter()
@@ -57,6 +72,7 @@ pub(super) async fn check_source(store: &Store, id: i64, source: &Source) -> Res
               NoFlight))]
 async fn sources(
     State(store): State<Store>,
+    State(Primary(configured)): State<Primary>,
     Path(id): Path<i64>,
     Query(q): Query<SourcesQuery>,
 ) -> Result<Json<FlightSources>, ApiError> {
@@ -69,16 +85,14 @@ async fn sources(
         };
         tracks.push((source, store.track(id, &query).await?));
     }
-    if let Some(p) = q
-        .primary
-        .as_ref()
-        .filter(|p| !tracks.iter().any(|(s, _)| s == *p))
-    {
-        return Err(ApiError::bad_request(format!(
-            "primary \"{p}\" is not a source of flight {id}"
-        )));
-    }
-    Ok(Json(cross_check(id, q.primary, tracks)))
+    let heard = || tracks.iter().map(|(s, _)| s);
+    let primary = match q.primary {
+        Some(p) => Some(spelled(heard(), &p).ok_or_else(|| {
+            ApiError::bad_request(format!("primary \"{p}\" is not a source of flight {id}"))
+        })?),
+        None => spelled(heard(), &configured),
+    };
+    Ok(Json(cross_check(id, primary, tracks)))
 }
 
 /// The fix of `track` (in time order) nearest to `time_ms`.

@@ -53,6 +53,17 @@ impl Default for PlannerSlots {
     }
 }
 
+/// The source live planning follows (`--primary`, else the first callsign, else the
+/// tracker): a flight's sources are cross-checked against it when the flight has it.
+#[derive(Clone)]
+pub struct Primary(pub homeward_wire::Source);
+
+impl Default for Primary {
+    fn default() -> Self {
+        Self(homeward_wire::Source::Tracker)
+    }
+}
+
 /// Everything the API holds; cheap to clone. Handlers take the parts they need.
 #[derive(Clone, FromRef)]
 pub struct AppState {
@@ -69,6 +80,7 @@ pub struct AppState {
     pub wind: Wind,
     pub planner: PlannerSlots,
     pub allowed_hosts: AllowedHosts,
+    pub primary: Primary,
     /// Set by [`super::router`] from the routers it builds.
     pub document: Document,
 }

@@ -2,6 +2,7 @@
 //! folder, pseudo-terminals standing in for serial cables, and polling helpers.
 #![allow(dead_code)]
 
+use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -32,6 +33,52 @@ pub fn shared_data() -> PathBuf {
     std::env::var_os("HOMEWARD_SHARED_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo_root().join("../shared/data"))
+}
+
+/// The first `n` position packets of a NS-95 tracker's aprs.fi export (`W3EAX-10`,
+/// `W3EAX-11`), as TNC2 lines without the arrival time.
+pub fn ns95_packets(call: &str, n: usize) -> Vec<String> {
+    std::fs::read_to_string(shared_data().join(format!("aprs/{call}_raw_NS95.txt")))
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains(":/"))
+        .take(n)
+        .map(|l| l.split_once(": ").unwrap().1.to_string())
+        .collect()
+}
+
+pub type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// Live fixes by source, of `flight` (of any flight when `None`), collected from the live
+/// WebSocket until `done` accepts them (each wait for a message at most 20 s); with the
+/// flight of the last one.
+pub async fn live_fixes_until(
+    ws: &mut Ws,
+    flight: Option<i64>,
+    done: impl Fn(&BTreeMap<String, Vec<homeward_wire::Fix>>) -> bool,
+) -> (i64, BTreeMap<String, Vec<homeward_wire::Fix>>) {
+    use futures_util::StreamExt;
+    let mut got: BTreeMap<String, Vec<homeward_wire::Fix>> = BTreeMap::new();
+    let mut last_flight = 0;
+    while !done(&got) {
+        let msg = tokio::time::timeout(Duration::from_secs(20), ws.next())
+            .await
+            .unwrap_or_else(|_| panic!("live fixes in time; got {got:?}"));
+        let text = msg.unwrap().unwrap().into_text().unwrap();
+        if let Ok(homeward_wire::LiveMessage::Fix {
+            flight_id,
+            source,
+            fix,
+        }) = serde_json::from_str(&text)
+        {
+            if flight.is_none_or(|f| f == flight_id) {
+                last_flight = flight_id;
+                got.entry(source.to_string()).or_default().push(fix);
+            }
+        }
+    }
+    (last_flight, got)
 }
 
 /// Runs `homeward import FILE --data-dir DIR --json EXTRA...`: the summary, or stderr.

@@ -1,0 +1,158 @@
+//! Several sources of one flight in the console: the NS-95 balloon's two APRS trackers
+//! (real packets over a TNC2 serial port) and a chase car (NMEA on its own port) are drawn
+//! as their own tracks in their own colours, and the status panel shows how far each is
+//! from the primary payload, updated live as a new packet arrives.
+
+mod support;
+
+use std::time::Duration;
+
+use support::browser::Browser;
+use support::{epoch, ns95_packets, track, wait_for, wait_until, FakeSerial, Server};
+
+const STATE: &str = "const stroke = n => { \
+      const p = document.querySelector('path.hw-track-' + n); \
+      return p ? p.getAttribute('stroke') : null; }; \
+    const a = document.getElementById('apart'); \
+    return { ten: stroke('W3EAX-10'), eleven: stroke('W3EAX-11'), chase: stroke('chase'), \
+      apart: a ? a.textContent : '' };";
+
+/// Great-circle distance on the mean Earth sphere (6,371,008.8 m), m.
+fn haversine_m(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (p1, p2) = (a.0.to_radians(), b.0.to_radians());
+    let dp = p2 - p1;
+    let dl = (b.1 - a.1).to_radians();
+    let h = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+    2.0 * 6_371_008.8 * h.sqrt().asin()
+}
+
+/// The figures of the panel's "A ↔ B 833 m · A ↔ C 6.12 km" as (A, B, metres, rounding m).
+fn figures(text: &str) -> Vec<(String, String, f64, f64)> {
+    text.split(" · ")
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            let (a, rest) = s.trim().split_once(" ↔ ").expect("A ↔ B");
+            let mut w = rest.split(' ');
+            let (b, n, unit) = (w.next().unwrap(), w.next().unwrap(), w.next().unwrap());
+            let n: f64 = n.parse().unwrap();
+            let (m, round) = match unit {
+                "m" => (n, 0.5),
+                "km" => (n * 1000.0, 5.0),
+                other => panic!("unit {other} in {text:?}"),
+            };
+            (a.to_string(), b.to_string(), m, round)
+        })
+        .collect()
+}
+
+/// Distances from `primary`'s newest stored fix to each of `others`', m.
+async fn expected(server: &Server, id: i64, primary: &str, others: &[&str]) -> Vec<f64> {
+    let last = |f: Vec<homeward_wire::Fix>| {
+        let l = f.last().expect("a fix").clone();
+        (l.lat_deg, l.lon_deg)
+    };
+    let p = last(track(server, id, primary).await);
+    let mut out = Vec::new();
+    for o in others {
+        out.push(haversine_m(p, last(track(server, id, o).await)));
+    }
+    out
+}
+
+fn agrees(shown: &[(String, String, f64, f64)], want: &[(&str, f64)]) -> bool {
+    shown.len() == want.len()
+        && shown.iter().zip(want).all(|((a, b, m, round), (name, d))| {
+            a == "W3EAX-10" && b == name && (m - d).abs() <= round + 1e-3 * d
+        })
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tnc = FakeSerial::new();
+    let mut car = FakeSerial::new();
+    let server = Server::start(
+        dir.path(),
+        &[
+            "--tracker",
+            &format!("tnc2:{}", tnc.path),
+            "--chase",
+            &car.path,
+            "--callsign",
+            "W3EAX-10",
+            "--callsign",
+            "W3EAX-11",
+        ],
+    );
+    // W3EAX-10 is the first callsign and has the most fixes (5; W3EAX-11's second packet is
+    // a digipeated copy of its first): the flight's primary.
+    for p in ns95_packets("W3EAX-10", 5)
+        .into_iter()
+        .chain(ns95_packets("W3EAX-11", 3))
+    {
+        tnc.write(format!("{p}\r\n").as_bytes());
+    }
+    car.write(epoch("150000", 39.70, -77.30, 250.0).as_bytes());
+    let id = server.wait_for_flight().await;
+    wait_for(Duration::from_secs(20), "every fix stored", || async {
+        let s: homeward_wire::FlightSources = server
+            .get_json(&format!("/api/flights/{id}/sources"))
+            .await?;
+        let n = |name: &str| {
+            s.sources
+                .iter()
+                .find(|x| x.source.as_str() == name)
+                .map(|x| x.fixes)
+        };
+        (n("W3EAX-10") == Some(5) && n("W3EAX-11") == Some(2) && n("chase") == Some(1))
+            .then_some(())
+    })
+    .await;
+
+    let browser = Browser::start().await;
+    browser.client.goto(&server.base).await.unwrap();
+    let v = wait_until(
+        Duration::from_secs(30),
+        "three tracks and two distances",
+        || browser.js(STATE),
+        |v| v["chase"].is_string() && figures(v["apart"].as_str().unwrap_or("")).len() == 2,
+    )
+    .await;
+    let colours = [&v["ten"], &v["eleven"], &v["chase"]];
+    assert!(colours.iter().all(|c| c.is_string()), "{v}");
+    assert!(
+        colours[0] != colours[1] && colours[0] != colours[2] && colours[1] != colours[2],
+        "each source its own colour: {v}"
+    );
+    let d = expected(&server, id, "W3EAX-10", &["W3EAX-11", "chase"]).await;
+    let shown = figures(v["apart"].as_str().unwrap());
+    assert!(
+        agrees(&shown, &[("W3EAX-11", d[0]), ("chase", d[1])]),
+        "{shown:?} against {d:?}"
+    );
+
+    // A later packet of W3EAX-11 (15:00:30 UTC, 34,936 ft) moves its figure live.
+    let later = ns95_packets("W3EAX-11", 30).pop().unwrap();
+    tnc.write(format!("{later}\r\n").as_bytes());
+    wait_for(Duration::from_secs(20), "the new fix stored", || async {
+        (track(&server, id, "W3EAX-11").await.len() == 3).then_some(())
+    })
+    .await;
+    let d2 = expected(&server, id, "W3EAX-10", &["W3EAX-11"]).await[0];
+    assert!(
+        (d2 - d[0]).abs() > 100.0,
+        "the later fix is elsewhere: {d2} m, was {d:?}"
+    );
+    let v = wait_until(
+        Duration::from_secs(20),
+        "the W3EAX-11 distance updated",
+        || browser.js(STATE),
+        |v| {
+            let f = figures(v["apart"].as_str().unwrap_or(""));
+            agrees(&f, &[("W3EAX-11", d2), ("chase", d[1])])
+        },
+    )
+    .await;
+    assert_eq!(v["ten"], colours[0].clone(), "colours stay: {v}");
+    browser.close().await;
+}
