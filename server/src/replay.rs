@@ -41,7 +41,8 @@ struct Record {
     /// Milliseconds after the flight's first record.
     position_ms: i64,
     received_at_ms: i64,
-    link: &'static str,
+    /// A link's name, or a payload's for records imported from an export naming it.
+    link: Arc<str>,
     data: Vec<u8>,
 }
 
@@ -176,15 +177,27 @@ impl Replays {
     }
 }
 
-/// The flight's raw records from every link, merged by arrival time.
+/// The flight's raw records from every link, merged by arrival time. An imported export
+/// keeps each source's rows under the source's name: a payload's too.
 async fn load(store: &Store, flight_id: i64) -> Result<Vec<Record>, ReplayError> {
+    let payloads: Vec<String> = store
+        .sources(flight_id)
+        .await?
+        .into_iter()
+        .filter(|(s, _)| s.is_payload())
+        .map(|(s, _)| s.to_string())
+        .collect();
     let mut records = Vec::new();
-    for link in link::ALL {
-        for (received_at_ms, data) in store.raw_records(flight_id, link).await? {
+    for name in link::ALL
+        .into_iter()
+        .chain(payloads.iter().map(String::as_str))
+    {
+        let link: Arc<str> = name.into();
+        for (received_at_ms, data) in store.raw_records(flight_id, name).await? {
             records.push(Record {
                 position_ms: 0,
                 received_at_ms,
-                link,
+                link: link.clone(),
                 data,
             });
         }
@@ -212,7 +225,7 @@ fn push_state(hub: &Hub, state: &ReplayState, replay_state: &str) {
 /// One decoder per link, fresh at the start and after every seek, chosen as the records
 /// were written: our own export rows, or the link's own protocol. Every payload heard on a
 /// shared link is replayed (the configuration that filtered them live is not recorded).
-struct Decoders(HashMap<&'static str, Box<dyn Codec>>);
+struct Decoders(HashMap<Arc<str>, Box<dyn Codec>>);
 
 impl Decoders {
     fn new(records: &[Record]) -> Self {
@@ -222,24 +235,24 @@ impl Decoders {
         };
         let mut codecs = HashMap::new();
         for r in records {
-            if codecs.contains_key(r.link) {
+            if codecs.contains_key(&r.link) {
                 continue;
             }
             let codec: Option<Box<dyn Codec>> = if ExportCodec::recognises(&r.data) {
                 Some(Box::new(ExportCodec::default()))
             } else {
                 // Replayed MAVLink frames reach nobody: the mission protocol talks to the real link.
-                for_link(r.link, &cfg)
+                for_link(&r.link, &cfg)
             };
             if let Some(c) = codec {
-                codecs.insert(r.link, c);
+                codecs.insert(r.link.clone(), c);
             }
         }
         Self(codecs)
     }
 
     fn decode(&mut self, r: &Record, out: &mut Vec<Ingested>) {
-        if let Some(codec) = self.0.get_mut(r.link) {
+        if let Some(codec) = self.0.get_mut(&r.link) {
             codec.feed(&r.data, r.received_at_ms, out);
         }
     }
@@ -307,13 +320,13 @@ async fn play(player: Arc<Player>, records: Vec<Record>, hub: Hub) {
 
 /// What the records played at one instant decoded to, per link.
 #[derive(Default)]
-struct Batch(Vec<(&'static str, Ingested)>);
+struct Batch(Vec<(Arc<str>, Ingested)>);
 
 impl Batch {
     fn add(&mut self, decoders: &mut Decoders, r: &Record) {
         let mut out = Vec::new();
         decoders.decode(r, &mut out);
-        self.0.extend(out.into_iter().map(|i| (r.link, i)));
+        self.0.extend(out.into_iter().map(|i| (r.link.clone(), i)));
     }
 
     fn publish(self, hub: &Hub, flight_id: i64) {
@@ -325,7 +338,7 @@ impl Batch {
 
 /// Decoded records shaped as the store returns them after an ingest, without storing them.
 /// Replayed events carry id 0: they are re-decoded, not new rows.
-fn replayed(flight_id: i64, records: Vec<(&'static str, Ingested)>) -> Stored {
+fn replayed(flight_id: i64, records: Vec<(Arc<str>, Ingested)>) -> Stored {
     let mut stored = Stored::default();
     for (link, r) in records {
         for o in r.observations {

@@ -456,3 +456,72 @@ async fn an_uploaded_log_becomes_a_flight_and_needs_the_token() {
     let e: ApiError = r.json().await.unwrap();
     assert!(e.message.contains("line 1"), "{}", e.message);
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn an_export_naming_two_payloads_replays_each_as_its_own_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut flights = Vec::new();
+    for call in ["W3EAX-10", "W3EAX-11"] {
+        let log = support::shared_data().join(format!("aprs/{call}_raw_NS95.txt"));
+        flights.push(
+            import(dir.path(), &log, &[]).unwrap()["flight_id"]
+                .as_i64()
+                .unwrap(),
+        );
+    }
+    let server = Server::start(dir.path(), &[]);
+    // Both trackers' CSV exports made one file, rows in time order: a source per link.
+    let mut header = String::new();
+    let mut rows = Vec::new();
+    for (id, call) in flights.iter().zip(["W3EAX-10", "W3EAX-11"]) {
+        let (_, _, csv) = download(
+            &server,
+            &format!("/api/flights/{id}/export.csv?source={call}"),
+        )
+        .await;
+        let mut lines = csv.lines();
+        header = lines.next().unwrap().to_string();
+        rows.extend(lines.map(str::to_string));
+    }
+    let time = |row: &String| row.split(',').nth(1).unwrap().parse::<i64>().unwrap();
+    rows.sort_by_key(time);
+    let both = format!("{header}\n{}\n", rows.join("\n"));
+    let r = reqwest::Client::new()
+        .post(server.url("/api/imports?name=NS-95%20both"))
+        .bearer_auth(token(&server))
+        .body(both)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
+    let s: ImportSummary = r.json().await.unwrap();
+    assert_eq!(s.fixes as usize, rows.len());
+    let id = s.flight_id;
+
+    let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
+        .await
+        .unwrap();
+    let r = control(
+        &server,
+        id,
+        serde_json::json!({"action": "play", "speed": 100}),
+    )
+    .await;
+    assert_eq!(r.status(), 200, "{:?}", r.text().await);
+    // The demo flies its own flight meanwhile.
+    let (_, got) = support::live_fixes_until(&mut ws, Some(id), |got| {
+        got.values().filter(|f| f.len() >= 3).count() == 2
+    })
+    .await;
+    assert_eq!(
+        got.keys().collect::<Vec<_>>(),
+        ["W3EAX-10", "W3EAX-11"],
+        "each payload replayed as itself"
+    );
+    // Each replayed as stored: the first fixes of each source, in order.
+    for (call, fixes) in &got {
+        let stored = track(&server, id, call).await;
+        assert_eq!(fixes[..], stored[..fixes.len()], "{call}");
+    }
+    control(&server, id, serde_json::json!({"action": "stop"})).await;
+}

@@ -269,10 +269,14 @@ pub struct ExportCodec {
 }
 
 impl ExportCodec {
-    /// True when a flight's first raw record shows that it was imported from our export.
+    /// True when a link's first raw record shows that it was imported from our export: the
+    /// CSV header, a CSV row (a second source's rows start without the header, which is
+    /// kept with the first) or a GeoJSON feature.
     pub fn recognises(first_record: &[u8]) -> bool {
         let head = strip_bom(first_record);
-        head.starts_with(CSV_HEADER[0].as_bytes()) || head.starts_with(b"{\"")
+        head.starts_with(CSV_HEADER[0].as_bytes())
+            || head.starts_with(b"{\"")
+            || std::str::from_utf8(head).is_ok_and(|l| matches!(csv_row(l), Ok(Some(_))))
     }
 }
 
@@ -325,6 +329,20 @@ mod tests {
                 speed_mps: (i != 3).then_some(1.5),
             })
             .collect()
+    }
+
+    #[test]
+    fn a_second_sources_rows_are_recognised_as_our_export_and_link_protocols_are_not() {
+        let text = export::csv("W3EAX-11", &sample_fixes());
+        let row = text.lines().nth(1).unwrap();
+        assert!(ExportCodec::recognises(row.as_bytes()), "{row}");
+        for other in [
+            "$GPRMC,131337.00,A,3936.4723,N,10402.4822,W,0.00,233.0,220423,,,A*79\r\n",
+            "W3EAX-10>APLIGA,WIDE2,qAR,KC3BHK-1:/144645h3941.48N/07718.32WO280/007/A=018692 056TxC",
+            "$$LetFik2,1,12:00:00,50.1,14.4,10230,7,8*3F4A",
+        ] {
+            assert!(!ExportCodec::recognises(other.as_bytes()), "{other}");
+        }
     }
 
     #[test]
