@@ -29,6 +29,8 @@ pub struct Prediction {
     pub miss_m: Option<f64>,
     /// The launch, Unix seconds, when the scenario gives it: states' `t_s` count from it.
     pub launch_unix_s: Option<i64>,
+    /// The parafoil's stability ceiling (`sim::stability`), m MSL, when it has an airframe.
+    pub stability_ceiling_m: Option<f64>,
 }
 
 impl Prediction {
@@ -218,10 +220,17 @@ pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction
     let mut trajectory = predict(launch, &up, wind)?;
     let burst = trajectory.landing().unwrap_or(launch);
     let ground = s.ground_alt_m();
+    let stability_ceiling_m = match &s.parafoil {
+        Some(p) => p.stability_ceiling_m()?,
+        None => None,
+    };
     let deploy_alt_m = match (&s.parafoil, &s.parachute) {
         (Some(p), _) => {
             let canopy = p.canopy()?;
+            // Automatic deployment stays where the canopy's glide is stable; an explicit
+            // height is the team's call, and the output says when it is above.
             let top = burst.alt_m;
+            let auto_top = stability_ceiling_m.map_or(top, |c| c.min(top));
             match p.deploy_alt_m {
                 DeployAlt::Metres(m) => m.min(top),
                 DeployAlt::Word(_) => automatic_deployment_alt_m(
@@ -229,7 +238,7 @@ pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction
                     &burst,
                     &canopy,
                     ground + p.final_approach_agl_m,
-                    top,
+                    auto_top,
                     DEPLOY_SCAN_STEP_M,
                 )?,
             }
@@ -265,6 +274,7 @@ pub fn predict_scenario(s: &Scenario, wind: &dyn WindField) -> Result<Prediction
         burst_alt_m,
         miss_m,
         launch_unix_s: s.launch_unix_s(),
+        stability_ceiling_m,
     })
 }
 

@@ -61,6 +61,7 @@ pub fn prediction_geojson(p: &Prediction) -> Value {
             "ascent_rate_mps": p.ascent_rate_mps,
             "burst_alt_m": p.burst_alt_m,
             "deploy_alt_m": p.has_deployment().then_some(p.deploy_alt_m),
+            "stability_ceiling_m": p.stability_ceiling_m,
             "miss_m": p.miss_m,
             "launch_utc": t.and_then(|l| utc_string(l as f64)),
             "burst_utc": utc(&p.burst),
@@ -101,6 +102,7 @@ pub fn plan_geojson(plan: &Plan, region_every: usize) -> Value {
         "properties": {
             "scenario_count": plan.regions.scenario_count,
             "deploy_alt_m": plan.prediction.deploy_alt_m,
+            "stability_ceiling_m": plan.prediction.stability_ceiling_m,
             "objective": plan.waypoints.objective,
             "mission": plan.mission(),
             "guided_miss_m": plan.guided_miss_m,

@@ -15,6 +15,7 @@ use crate::line_error::LineError;
 use crate::predict::balloon::{BalloonError, BalloonSpec};
 use crate::region::Uncertainty;
 use crate::sim::airframe::{shipped_toml, Airframe, AirframeError, DEFAULT_AIRFRAME};
+use crate::sim::stability::{default_ceiling_m, stability_ceiling_m};
 use crate::sim::trim::{canopy_performance, TrimError};
 use crate::waypoints::WaypointOptions;
 use crate::wind::table::WindTable;
@@ -143,6 +144,18 @@ impl ParafoilSpec {
             density_scaled: self.density_scaled,
             ..c
         })
+    }
+
+    /// The airframe's stability ceiling (`sim::stability`), the shipped default's computed
+    /// once; `None` with explicit speeds (no airframe is flown) or when it has none.
+    pub fn stability_ceiling_m(&self) -> Result<Option<f64>, ScenarioError> {
+        if self.airspeed_mps.is_some() {
+            return Ok(None);
+        }
+        if self.airframe_toml.is_none() && self.airframe == DEFAULT_AIRFRAME {
+            return Ok(default_ceiling_m()?);
+        }
+        Ok(stability_ceiling_m(&self.airframe()?)?)
     }
 }
 

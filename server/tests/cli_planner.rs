@@ -93,6 +93,30 @@ fn predict_summary_names_burst_deployment_and_landing() {
 }
 
 #[test]
+fn a_deployment_above_the_canopys_stability_ceiling_is_flagged_and_auto_stays_below() {
+    // Automatic: the deployment is at or below the ceiling, and no warning.
+    let doc = json_of(&homeward(&["predict", &example(), "--json"]));
+    let ceiling = doc["properties"]["stability_ceiling_m"].as_f64().unwrap();
+    let deploy = doc["properties"]["deploy_alt_m"].as_f64().unwrap();
+    assert!(deploy <= ceiling + 1e-6, "{deploy} > {ceiling}");
+    assert!(!stdout_of(&homeward(&["predict", &example()])).contains("warning"));
+    // The team's own height above it is flown, with the warning.
+    let dir = std::env::temp_dir().join(format!("homeward-cli-ceiling-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(example())
+        .unwrap()
+        .replace("deploy_alt_m = \"auto\"", "deploy_alt_m = 15000.0");
+    let path = dir.join("high.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = stdout_of(&homeward(&["predict", path.to_str().unwrap()]));
+    assert!(
+        out.contains("warning     deployment above the canopy's stability ceiling"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn plan_json_holds_robust_corridors_waypoints_and_a_mission_ending_on_the_target() {
     let doc = json_of(&homeward(&["plan", &example(), "--json"]));
     assert_eq!(doc["type"], "FeatureCollection");

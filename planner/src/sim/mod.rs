@@ -19,6 +19,7 @@ pub mod flight_model;
 pub mod free_fall;
 pub mod kinematic;
 pub mod six_dof;
+pub mod stability;
 
 // Sensors, autopilot and the loop.
 pub mod autopilot;

@@ -193,7 +193,9 @@ impl SimScenario {
     /// The realistic default: a full flight from burst. The thesis parafoil is cut down at
     /// the firmware's CUT_ALT_M (30,480 m) over a sea-level target at 40° N 88° W, falls
     /// packed, and the firmware's own deploy relay opens it at its DEPLOY_ALT_M
-    /// (15,240 m); it then flies a route planned in [`mid_latitude_wind`] (500 m stages)
+    /// (15,240 m; above this canopy's stability ceiling, see [`super::stability`], where
+    /// the 6-DOF model loses about a third of the runs); it then flies a route planned
+    /// in [`mid_latitude_wind`] (500 m stages)
     /// with the errors of [`SimUncertainty::realistic`] and a 1 Hz GPS (3 m σ, 0.2 s
     /// latency) whose altitude freezes above 23.7 km as the EM-406A's did, fed through the
     /// firmware's NMEA parser and validation until the canopy opens. Kinematic model,

@@ -192,6 +192,12 @@ fn print_prediction(s: &Scenario, p: &Prediction) {
     println!("burst       {}", fmt_state_at(&p.burst, t));
     if let Some(d) = p.deployment.filter(|_| p.has_deployment()) {
         println!("deployment  {}", fmt_state_at(&d, t));
+        if let Some(c) = p.stability_ceiling_m.filter(|c| d.alt_m > c + 1.0) {
+            println!(
+                "warning     deployment above the canopy's stability ceiling ({c:.0} m): \
+                 its glide diverges up there; deploy lower or leave deploy_alt_m = \"auto\""
+            );
+        }
     }
     println!("landing     {}", fmt_state_at(&p.landing, t));
     if let Some(m) = p.miss_m {

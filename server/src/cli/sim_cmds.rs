@@ -11,6 +11,7 @@ use homeward_planner::sim::kinematic::KinematicParams;
 use homeward_planner::sim::montecarlo::{run_planned, ReleasePlan};
 use homeward_planner::sim::recorded::{recorded_ensemble, RecordedFlight};
 use homeward_planner::sim::scenario::{ModelKind, SimFinalMode, SimScenario, SimUncertainty};
+use homeward_planner::sim::stability::stability_ceiling_m;
 use homeward_planner::sim::time_history::{
     simulate_csv, ControlPulse, InitialCondition, SimulateRequest,
 };
@@ -319,6 +320,17 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
             u.airspeed_max_mps = airspeed_error_max_mps.unwrap_or(u.airspeed_max_mps);
             if u.airspeed_min_mps > u.airspeed_max_mps || s.deploy_alt_m <= s.ground_alt_m {
                 bail!("airspeed error range is empty, or the deployment is not above the ground");
+            }
+            if s.model == ModelKind::SixDof {
+                let ceiling = stability_ceiling_m(&s.airframe).context("the canopy's trim")?;
+                if let Some(c) = ceiling.filter(|c| s.deploy_alt_m > *c) {
+                    eprintln!(
+                        "note: deployment at {:.0} m is above the canopy's stability ceiling \
+                         ({c:.0} m): its hands-off glide diverges there, and runs that depart \
+                         land far off (--deploy-alt-m {c:.0} stays below it)",
+                        s.deploy_alt_m
+                    );
+                }
             }
             let kin = KinematicParams::identify(&s.airframe).context("identifying the airframe")?;
             let plan = plan.unwrap_or_else(|| ReleasePlan::new(&s, &kin));
