@@ -177,6 +177,9 @@ pub fn app() -> Html {
         use_effect_with((), move |_| {
             wasm_bindgen_futures::spawn_local(async move {
                 let config = api::config().await.unwrap_or_default();
+                if let Some(c) = config.stability_ceiling_m {
+                    dispatch.dispatch(Action::StabilityCeiling(c));
+                }
                 if let Some(p) = config.default_plan.clone() {
                     dispatch.dispatch(Action::DefaultPlan(p));
                 }

@@ -45,6 +45,9 @@ pub struct PlanInputs {
     pub airframe: String,
     /// `None`: automatic (thesis App. B).
     pub deploy_alt_m: Option<f64>,
+    /// The default airframe's stability ceiling as the server computed it (this build of
+    /// the planner has no 6-DOF model): the automatic deployment stays below it.
+    pub stability_ceiling_m: Option<f64>,
     pub capture_radius_m: f64,
     pub final_approach_agl_m: f64,
     /// Sea-level rate of the round parachute drawn for comparison.
@@ -78,6 +81,7 @@ impl Default for PlanInputs {
             area_m2: 0.0465,
             airframe: DEFAULT_AIRFRAME.to_string(),
             deploy_alt_m: None,
+            stability_ceiling_m: None,
             capture_radius_m: 15.24,
             final_approach_agl_m: 304.8,
             parachute_rate_mps: 5.0,
@@ -198,6 +202,9 @@ impl PlanInputs {
         ParafoilSpec {
             capture_radius_m: self.capture_radius_m,
             final_approach_agl_m: self.final_approach_agl_m,
+            stability_ceiling_m: self
+                .stability_ceiling_m
+                .filter(|_| self.airframe == DEFAULT_AIRFRAME),
             ..ParafoilSpec::of_airframe(
                 &self.airframe,
                 match self.deploy_alt_m {

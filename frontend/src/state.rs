@@ -357,6 +357,8 @@ pub enum Action {
     /// The server's default flight (the demo's scenario): taken if the panel's inputs are
     /// still the built-in example's.
     DefaultPlan(homeward_wire::PlanDefaults),
+    /// The server's figure for the default canopy's stability ceiling.
+    StabilityCeiling(f64),
     Notice(String),
     /// A failure for the status line (red).
     Error(String),
@@ -436,12 +438,14 @@ impl Reducible for Ui {
                     wind_format: s.inputs.wind_format,
                     wind_text: s.inputs.wind_text.clone(),
                     launch_time_ms: s.inputs.launch_time_ms,
+                    stability_ceiling_m: s.inputs.stability_ceiling_m,
                     ..PlanInputs::default()
                 };
                 if s.inputs == example {
                     s.inputs = s.inputs.with_defaults(&p);
                 }
             }
+            Action::StabilityCeiling(c) => s.inputs.stability_ceiling_m = Some(c),
             Action::DefaultWind(w) => {
                 let format = crate::plan_inputs::wind_format(&w.format);
                 if let (Some(f), true) = (

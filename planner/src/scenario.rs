@@ -15,7 +15,6 @@ use crate::line_error::LineError;
 use crate::predict::balloon::{BalloonError, BalloonSpec};
 use crate::region::Uncertainty;
 use crate::sim::airframe::{shipped_toml, Airframe, AirframeError, DEFAULT_AIRFRAME};
-use crate::sim::stability::{default_ceiling_m, stability_ceiling_m};
 use crate::sim::trim::{canopy_performance, TrimError};
 use crate::waypoints::WaypointOptions;
 use crate::wind::table::WindTable;
@@ -93,6 +92,11 @@ pub struct ParafoilSpec {
     /// Final-approach spiral below this height above the target, m (thesis: 1000 ft).
     #[serde(default = "default_final_m")]
     pub final_approach_agl_m: f64,
+    /// The canopy's stability ceiling, m MSL, when known (from drops, or computed by the
+    /// server for the console, whose wasm build leaves the 6-DOF out); else computed from the
+    /// airframe (`sim::stability`). The automatic deployment stays below it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stability_ceiling_m: Option<f64>,
     /// The airframe file's text once the caller loaded it ([`Scenario::load_airframe`]).
     #[serde(skip)]
     pub airframe_toml: Option<std::sync::Arc<str>>,
@@ -109,6 +113,7 @@ impl ParafoilSpec {
             deploy_alt_m,
             capture_radius_m: default_capture_m(),
             final_approach_agl_m: default_final_m(),
+            stability_ceiling_m: None,
             airframe_toml: None,
         }
     }
@@ -146,16 +151,28 @@ impl ParafoilSpec {
         })
     }
 
-    /// The airframe's stability ceiling (`sim::stability`), the shipped default's computed
-    /// once; `None` with explicit speeds (no airframe is flown) or when it has none.
+    /// The stability ceiling: the given one, else the airframe's (`sim::stability`, the
+    /// shipped default's computed once); `None` with explicit speeds (no airframe is flown),
+    /// when it has none, or without the `stability` feature.
     pub fn stability_ceiling_m(&self) -> Result<Option<f64>, ScenarioError> {
-        if self.airspeed_mps.is_some() {
-            return Ok(None);
+        if self.stability_ceiling_m.is_some() || self.airspeed_mps.is_some() {
+            return Ok(self.stability_ceiling_m);
         }
+        self.computed_ceiling_m()
+    }
+
+    #[cfg(feature = "stability")]
+    fn computed_ceiling_m(&self) -> Result<Option<f64>, ScenarioError> {
+        use crate::sim::stability::{default_ceiling_m, stability_ceiling_m};
         if self.airframe_toml.is_none() && self.airframe == DEFAULT_AIRFRAME {
             return Ok(default_ceiling_m()?);
         }
         Ok(stability_ceiling_m(&self.airframe()?)?)
+    }
+
+    #[cfg(not(feature = "stability"))]
+    fn computed_ceiling_m(&self) -> Result<Option<f64>, ScenarioError> {
+        Ok(None)
     }
 }
 
@@ -414,6 +431,9 @@ impl Scenario {
             }
             not_negative("[parafoil] capture_radius_m", p.capture_radius_m)?;
             not_negative("[parafoil] final_approach_agl_m", p.final_approach_agl_m)?;
+            if let Some(c) = p.stability_ceiling_m {
+                altitude("[parafoil] stability_ceiling_m", c)?;
+            }
             match &p.deploy_alt_m {
                 DeployAlt::Metres(m) => altitude("[parafoil] deploy_alt_m", *m)?,
                 DeployAlt::Word(w) if w != "auto" => {

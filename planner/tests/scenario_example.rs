@@ -26,9 +26,15 @@ fn example_prediction_bursts_deploys_where_the_wind_drops_below_airspeed_and_lan
     // at 8.5 km): the table's wind overtakes it between the 8 km (16 m/s) and 10 km (20 m/s)
     // levels. Its hands-off glide diverges lower still, above its stability ceiling, and
     // the automatic deployment takes the lower of the two.
-    let ceiling = p.stability_ceiling_m.expect("the thesis parafoil has a ceiling");
+    let ceiling = p
+        .stability_ceiling_m
+        .expect("the thesis parafoil has a ceiling");
     assert!(ceiling < 8_000.0, "{ceiling}");
-    assert!((p.deploy_alt_m - ceiling).abs() < 1e-6, "{}", p.deploy_alt_m);
+    assert!(
+        (p.deploy_alt_m - ceiling).abs() < 1e-6,
+        "{}",
+        p.deploy_alt_m
+    );
     assert!((p.landing.alt_m - 1_500.0).abs() < 1e-3);
     // Homing on the upwind aim point, the spiral drifts onto the target.
     assert!(p.miss_m.unwrap() < 60.0, "{:?}", p.miss_m);

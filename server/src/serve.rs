@@ -156,8 +156,11 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             forecast: None,
             default_wind: nothing_given.then(demo::forecast_offer),
             default_plan: nothing_given.then(demo::plan_offer).flatten(),
+            stability_ceiling_m: None,
         },
     };
+    // The console's config carries the default canopy's stability ceiling: start it now.
+    tokio::task::spawn_blocking(homeward_planner::sim::stability::default_ceiling_m);
     if nothing_given {
         tokio::spawn(demo::upload_plan(
             state.clone(),

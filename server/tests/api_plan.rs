@@ -247,3 +247,40 @@ async fn a_prediction_that_cannot_end_is_answered_within_the_wall_time() {
     .unwrap();
     assert_eq!(flights.status(), 200);
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_console_gets_the_canopys_stability_ceiling_and_a_plan_given_it_stays_below() {
+    let dir = tempfile::tempdir().unwrap();
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let config: Value = reqwest::get(server.url("/api/config"))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let ceiling = config["stability_ceiling_m"].as_f64().unwrap();
+    let own = homeward_planner::sim::stability::default_ceiling_m()
+        .unwrap()
+        .unwrap();
+    assert_eq!(ceiling, own);
+    // The console's planner has no 6-DOF model: it sends the figure with the scenario, and
+    // the automatic deployment the server plans from it stays below it.
+    let low = ceiling - 1500.0;
+    let scenario = example_scenario().replace(
+        "deploy_alt_m = \"auto\"",
+        &format!("deploy_alt_m = \"auto\"\nstability_ceiling_m = {low}"),
+    );
+    let fc: Value = reqwest::Client::new()
+        .post(server.url("/api/predict"))
+        .json(&serde_json::json!({ "scenario_toml": scenario }))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(fc["properties"]["stability_ceiling_m"], low);
+    let deploy = fc["properties"]["deploy_alt_m"].as_f64().unwrap();
+    assert!(deploy <= low + 1e-6, "{deploy} above {low}");
+}

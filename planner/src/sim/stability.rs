@@ -95,8 +95,13 @@ mod tests {
         let af = Airframe::thesis_parafoil();
         assert!(glide_is_stable(&af, 3_000.0).unwrap());
         assert!(!glide_is_stable(&af, 15_000.0).unwrap());
-        let ceiling = stability_ceiling_m(&af).unwrap().expect("a ceiling below 40 km");
-        assert!((3_000.0..15_000.0).contains(&ceiling), "ceiling {ceiling} m");
+        let ceiling = stability_ceiling_m(&af)
+            .unwrap()
+            .expect("a ceiling below 40 km");
+        assert!(
+            (3_000.0..15_000.0).contains(&ceiling),
+            "ceiling {ceiling} m"
+        );
         // Just above the ceiling the disturbance grows; just below it dies away.
         assert!(glide_is_stable(&af, ceiling).unwrap());
         assert!(!glide_is_stable(&af, ceiling + 2.0 * RESOLUTION_M).unwrap());

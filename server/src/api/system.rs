@@ -1,6 +1,7 @@
 //! Server-wide endpoints: console configuration, link health, token rotation.
 
 use axum::extract::State;
+use homeward_planner::sim::stability::default_ceiling_m;
 use homeward_wire::{ConsoleConfig, LinkHealth};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
@@ -28,8 +29,11 @@ async fn config(
     State(console): State<ConsoleConfig>,
     State(Wind(forecast)): State<Wind>,
 ) -> Json<ConsoleConfig> {
+    // Computed once per process (serve starts it), off the async threads.
+    let ceiling = tokio::task::spawn_blocking(default_ceiling_m).await;
     Json(ConsoleConfig {
         forecast: forecast.current().map(|ds| ds.info()),
+        stability_ceiling_m: ceiling.ok().and_then(|c| c.ok().flatten()),
         ..console
     })
 }

@@ -65,6 +65,10 @@ pub struct ConsoleConfig {
     /// opens on it, so the console plans what the demo flies.
     #[serde(default)]
     pub default_plan: Option<PlanDefaults>,
+    /// The default airframe's stability ceiling, m MSL (the planner's `sim::stability`):
+    /// the console's planner is built without the 6-DOF model, so it takes this figure.
+    #[serde(default)]
+    pub stability_ceiling_m: Option<f64>,
 }
 
 /// A flight's planning inputs, SI units, as a planner scenario gives them (flat: the console
