@@ -96,7 +96,8 @@ pub async fn track(
     get(&url).await
 }
 
-/// The flight's sources (tracker, payloads, chase car), its primary first. Read as plain
+/// The flight's primary (the tracker when it has none yet), then its sources (tracker,
+/// payloads, chase car). Read as plain
 /// JSON: `FlightSources`' own decoder would cost the console's wasm 7 KB.
 pub async fn sources(flight_id: i64) -> Vec<Source> {
     let v: serde_json::Value = get(&format!("/api/flights/{flight_id}/sources"))
@@ -104,8 +105,8 @@ pub async fn sources(flight_id: i64) -> Vec<Source> {
         .unwrap_or_default();
     let name = |s: &serde_json::Value| s.as_str()?.parse().ok();
     let listed = v["sources"].as_array().into_iter().flatten();
-    name(&v["primary"])
-        .into_iter()
+    let primary = name(&v["primary"]).unwrap_or(Source::Tracker);
+    std::iter::once(primary)
         .chain(listed.filter_map(|s| name(&s["source"])))
         .collect()
 }

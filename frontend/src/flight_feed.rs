@@ -24,6 +24,7 @@ pub struct Shared {
     pub loading: bool,
     pub pending: Vec<(Source, Fix)>,
     pub target: (f64, f64),
+    /// The primary's fixes: the payload the panels follow.
     pub tracker: Vec<Fix>,
     /// The shown flight's sources (tracker and autopilot always; payloads, chase car).
     pub sources: Vec<Source>,
@@ -95,7 +96,9 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     };
     let same = shared.borrow().flight_id == Some(id);
     let listed = api::sources(id).await;
-    let primary = listed.first().cloned();
+    let primary = listed.first().map_or("tracker", Source::as_str).to_string();
+    // A reconnect asks only for the primary's fixes it missed (unless the primary changed).
+    let keep = same && shared.borrow().primary == primary;
     let mut sources = vec![Source::Tracker, Source::Autopilot];
     for l in listed {
         if !sources.contains(&l) {
@@ -104,14 +107,8 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     }
     let mut tracks = Vec::new();
     for source in sources.clone() {
-        let from_ms = if same {
-            let s = shared.borrow();
-            let last = if source == Source::Tracker {
-                s.tracker.last().map(|f| f.time_ms)
-            } else {
-                None
-            };
-            last.map(|t| t + 1)
+        let from_ms = if keep && source.as_str() == primary {
+            shared.borrow().tracker.last().map(|f| f.time_ms + 1)
         } else {
             None
         };
@@ -133,20 +130,24 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     let new_flight = s.flight_id != Some(id);
     s.flight_id = Some(id);
     s.sources = sources;
-    s.primary = primary.unwrap_or(Source::Tracker).to_string();
     if new_flight {
         s.tracker.clear();
         if let Some(m) = s.map.as_mut() {
             m.clear_tracks();
         }
     }
+    if let Some(m) = s.map.as_mut() {
+        m.primary = primary.clone();
+    }
+    s.primary = primary;
     for (source, from_ms, fixes) in tracks {
-        let refill = from_ms.is_some();
-        let merged = match (&source, refill) {
-            (Source::Tracker, true) => refilled(&s.tracker, fixes),
-            _ => fixes,
+        let is_primary = source.as_str() == s.primary;
+        let merged = if from_ms.is_some() {
+            refilled(&s.tracker, fixes)
+        } else {
+            fixes
         };
-        if source == Source::Tracker {
+        if is_primary {
             s.tracker = merged.clone();
         }
         if let Some(m) = s.map.as_mut() {
@@ -211,7 +212,7 @@ pub async fn show_until(
         return;
     }
     for (source, fixes) in tracks {
-        if source == Source::Tracker {
+        if source.as_str() == s.primary {
             s.tracker = fixes.clone();
         }
         if let Some(m) = s.map.as_mut() {
@@ -242,8 +243,7 @@ fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
         .iter()
         .filter_map(|x| Some((x.as_str(), m.last(x.as_str())?)))
         .collect();
-    let apart = telemetry::apart(&s.primary, &lasts);
-    dispatch.dispatch(Action::Apart(s.primary.clone(), apart));
+    dispatch.dispatch(Action::Apart(telemetry::apart(&s.primary, &lasts, m.units)));
 }
 
 /// Draws one live fix of the shown flight (newer than what is drawn).
@@ -254,7 +254,7 @@ fn apply_fix(s: &mut Shared, flight_id: i64, source: &Source, fix: Fix) {
     if !s.sources.contains(source) {
         s.sources.push(source.clone());
     }
-    if *source == Source::Tracker {
+    if source.as_str() == s.primary {
         if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
             return;
         }
@@ -310,7 +310,7 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
                     false
                 } else if s.flight_id == Some(flight_id) {
                     apply_fix(&mut s, flight_id, &source, fix);
-                    if source == Source::Tracker {
+                    if source.as_str() == s.primary {
                         publish(&s, dispatch, false);
                     }
                     if source != Source::Autopilot {

@@ -244,12 +244,14 @@ pub struct MapView {
     on_waypoint: std::rc::Rc<dyn Fn(usize, f64, f64)>,
     /// Keep the payload in the middle of the map.
     follow: bool,
+    /// The source that is the payload: followed, its position written beside its marker.
+    pub primary: String,
     /// The predicted landing: the plan's, moved to the live prediction's when there is one.
     landing: Marker,
     chase: Option<Marker>,
     /// Panels over the map, for framing: (top, left, bottom, right) px to keep clear.
     covered: std::rc::Rc<dyn Fn() -> (f64, f64, f64, f64)>,
-    units: Units,
+    pub units: Units,
 }
 
 impl MapView {
@@ -342,6 +344,7 @@ impl MapView {
             corridor_alt_m: None,
             on_waypoint: std::rc::Rc::new(on_waypoint),
             follow: false,
+            primary: "tracker".into(),
             landing,
             chase: None,
             covered: std::rc::Rc::new(covered_by_panels),
@@ -362,7 +365,7 @@ impl MapView {
         if follow {
             let last = self
                 .live
-                .get("tracker")
+                .get(&self.primary)
                 .and_then(|t| t.fixes.last())
                 .map(|f| ll(f.lat_deg, f.lon_deg));
             if let Some(at) = last {
@@ -781,7 +784,7 @@ impl MapView {
         self.move_position(source, &fix);
         if first {
             self.center_on(&fix);
-        } else if self.follow && source == "tracker" {
+        } else if self.follow && source == self.primary {
             self.map.pan_to(&ll(fix.lat_deg, fix.lon_deg));
         }
     }
@@ -803,8 +806,8 @@ impl MapView {
         let at = ll(fix.lat_deg, fix.lon_deg);
         let group = self.groups[&LayerId::Live].clone();
         let u = self.units;
+        let payload = source == self.primary;
         let t = self.track(source);
-        let payload = source == "tracker";
         let m = match &t.position {
             Some(m) => {
                 m.set_lat_lng(&at);
@@ -813,7 +816,7 @@ impl MapView {
             None => {
                 let (class, html) = if payload {
                     (
-                        "hw-position hw-position-tracker hw-payload".to_string(),
+                        format!("hw-position hw-position-{source} hw-payload"),
                         r#"<span class="hw-payload-pos"></span>"#,
                     )
                 } else {

@@ -125,8 +125,8 @@ pub struct Ui {
     /// Follow this device's position as the chase car.
     pub chase_on: bool,
     pub chase: Option<ChaseFix>,
-    /// The primary source and how far each other source is from it, m (`telemetry::apart`).
-    pub apart: (String, Vec<(String, f64)>),
+    /// How far each source is from the primary (`telemetry::apart`).
+    pub apart: String,
     /// Every alert this session, oldest first; those from `alerts_shown_from` on are in
     /// the banner.
     pub alerts: Vec<Alert>,
@@ -378,7 +378,7 @@ pub enum Action {
     Mute(bool),
     ChaseOn(bool),
     Chase(ChaseFix),
-    Apart(String, Vec<(String, f64)>),
+    Apart(String),
     DismissAlerts,
     Beeped,
     MonteCarlo(Result<(usize, f64, String), String>),
@@ -632,7 +632,7 @@ impl Reducible for Ui {
                 }
             }
             Action::Chase(c) => s.chase = Some(c),
-            Action::Apart(p, d) => s.apart = (p, d),
+            Action::Apart(a) => s.apart = a,
             Action::DismissAlerts => s.alerts_shown_from = s.alerts.len(),
             Action::Beeped => s.beeps += 1,
             Action::MonteCarlo(r) => s.monte_carlo = Some(r),

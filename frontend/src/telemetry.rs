@@ -9,6 +9,8 @@ use homeward_planner::track::Fix as TrackFix;
 use homeward_planner::wind::ascent::winds_from_ascent;
 use homeward_wire::Fix;
 
+use crate::units::Units;
+
 /// Window over which vertical rate and ground speed are averaged, ms.
 pub const RATE_WINDOW_MS: i64 = 10_000;
 
@@ -156,21 +158,26 @@ pub fn chase_leg(car: (f64, f64), car_speed_mps: Option<f64>, to: (f64, f64)) ->
 }
 
 /// Cross-check of a flight's sources: how far each source's newest fix is from the
-/// primary's newest, m, in the order given. Two trackers on one balloon should agree; the
-/// chase car's figure is how far it has to go. The autopilot rides the payload and is left
-/// out; empty until the primary has a fix.
-pub fn apart(primary: &str, lasts: &[(&str, &Fix)]) -> Vec<(String, f64)> {
+/// primary's newest, in the order given ("W3EAX-10 ↔ W3EAX-11 87 m · W3EAX-10 ↔ chase
+/// 6.12 km"). Two trackers on one balloon should agree; the chase car's figure is how far
+/// it has to go. The autopilot rides the payload and is left out; empty until the primary
+/// and another source have a fix. Text, not numbers, for the console's wasm budget.
+pub fn apart(primary: &str, lasts: &[(&str, &Fix)], u: Units) -> String {
+    let mut text = String::new();
     let Some((_, p)) = lasts.iter().find(|(s, _)| *s == primary) else {
-        return Vec::new();
+        return text;
     };
-    lasts
+    for (s, f) in lasts
         .iter()
         .filter(|(s, _)| *s != primary && *s != "autopilot")
-        .map(|(s, f)| {
-            let d = ground_distance_m(p.lat_deg, p.lon_deg, f.lat_deg, f.lon_deg);
-            (s.to_string(), d)
-        })
-        .collect()
+    {
+        let d = ground_distance_m(p.lat_deg, p.lon_deg, f.lat_deg, f.lon_deg);
+        if !text.is_empty() {
+            text.push_str(" · ");
+        }
+        text.push_str(&format!("{primary} ↔ {s} {}", crate::units::distance(d, u)));
+    }
+    text
 }
 
 /// Predicted burst and landing times (Unix ms) and the whole flight's duration.
@@ -309,12 +316,16 @@ mod tests {
             ("autopilot", &ap),
             ("W3EAX-10", &p),
         ];
-        let d = apart("W3EAX-10", &lasts);
-        let names: Vec<&str> = d.iter().map(|(s, _)| s.as_str()).collect();
-        assert_eq!(names, ["W3EAX-11", "chase"]);
-        assert!((d[0].1 - 111.195).abs() < 0.01, "{d:?}");
-        assert!((d[1].1 - 111_195.08).abs() < 1.0, "{d:?}");
-        assert!(apart("LetFik2", &lasts).is_empty());
+        // 0.001° and 1° of latitude: 111.195 m and 111.195 km.
+        assert_eq!(
+            apart("W3EAX-10", &lasts, Units::Metric),
+            "W3EAX-10 ↔ W3EAX-11 111 m · W3EAX-10 ↔ chase 111.20 km"
+        );
+        assert_eq!(
+            apart("W3EAX-10", &lasts, Units::Imperial),
+            "W3EAX-10 ↔ W3EAX-11 365 ft · W3EAX-10 ↔ chase 69.09 mi"
+        );
+        assert_eq!(apart("LetFik2", &lasts, Units::Metric), "");
     }
 
     #[test]

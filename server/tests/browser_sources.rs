@@ -1,7 +1,8 @@
 //! Several sources of one flight in the console: the NS-95 balloon's two APRS trackers
 //! (real packets over a TNC2 serial port) and a chase car (NMEA on its own port) are drawn
-//! as their own tracks in their own colours, and the status panel shows how far each is
-//! from the primary payload, updated live as a new packet arrives.
+//! as their own tracks in their own colours, the status panel follows the primary payload
+//! (there is no NMEA tracker) and shows how far each source is from it, updated live as a
+//! new packet arrives.
 
 mod support;
 
@@ -14,8 +15,11 @@ const STATE: &str = "const stroke = n => { \
       const p = document.querySelector('path.hw-track-' + n); \
       return p ? p.getAttribute('stroke') : null; }; \
     const a = document.getElementById('apart'); \
+    const s = document.getElementById('status'); \
+    const payload = document.querySelector('.hw-payload'); \
     return { ten: stroke('W3EAX-10'), eleven: stroke('W3EAX-11'), chase: stroke('chase'), \
-      apart: a ? a.textContent : '' };";
+      apart: a ? a.textContent : '', fixes: s ? +s.dataset.fixes : 0, \
+      lat: s ? s.dataset.lat : '', payload: payload ? payload.className : '' };";
 
 /// Great-circle distance on the mean Earth sphere (6,371,008.8 m), m.
 fn haversine_m(a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -123,6 +127,18 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
     assert!(
         colours[0] != colours[1] && colours[0] != colours[2] && colours[1] != colours[2],
         "each source its own colour: {v}"
+    );
+    // With no NMEA tracker the panels follow the primary payload: its fixes, its position.
+    let primary = track(&server, id, "W3EAX-10").await;
+    assert_eq!(v["fixes"], primary.len(), "{v}");
+    let lat = format!("{:.6}", primary.last().unwrap().lat_deg);
+    assert_eq!(v["lat"], lat.as_str(), "{v}");
+    assert!(
+        v["payload"]
+            .as_str()
+            .unwrap()
+            .contains("hw-position-W3EAX-10"),
+        "{v}"
     );
     let d = expected(&server, id, "W3EAX-10", &["W3EAX-11", "chase"]).await;
     let shown = figures(v["apart"].as_str().unwrap());

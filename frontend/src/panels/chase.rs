@@ -82,15 +82,6 @@ fn copy_to_clipboard(text: &str, dispatch: &UseReducerDispatcher<Ui>) {
     }
 }
 
-/// "W3EAX-10 ↔ W3EAX-11 87 m · W3EAX-10 ↔ chase 12.34 km".
-fn apart_text(ui: &Ui) -> String {
-    let (primary, d) = &ui.apart;
-    let each = d
-        .iter()
-        .map(|(s, m)| format!("{primary} ↔ {s} {}", units::distance(*m, ui.units)));
-    each.collect::<Vec<_>>().join(" · ")
-}
-
 /// The payload's position and the times, for the status panel.
 pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
     let (t, source) = times(ui);
@@ -111,9 +102,9 @@ pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                         href={format!("https://www.openstreetmap.org/?mlat={lat:.6}&mlon={lon:.6}#map=14/{lat:.5}/{lon:.5}")}>{"map"}</a>
                 </div>
             }
-            if !ui.apart.1.is_empty() {
+            if !ui.apart.is_empty() {
                 <div id="apart" class="times" title="distance of each source's newest fix from the primary's">
-                    { apart_text(ui) }</div>
+                    { ui.apart.clone() }</div>
             }
             <div id="times" class="times" data-source={source}>
                 <span title={format!("{source} burst time")}>{"burst "}<b id="time-burst">{ clock(t.burst_ms) }</b></span>
