@@ -11,7 +11,10 @@ wasm="${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/wasm-release/homeward-f
 rm -rf static/pkg && mkdir -p static/pkg
 wasm-bindgen --target web --no-typescript --out-dir static/pkg "$wasm"
 raw=$(stat -c %s static/pkg/homeward-frontend_bg.wasm)
-frontend/node_modules/.bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
+# --converge repeats the passes while they still shrink the file (about 1.2 KB more than one
+# round); the producers and debug sections are not needed to run.
+frontend/node_modules/.bin/wasm-opt -Oz --converge --strip-debug --strip-producers \
+  --enable-bulk-memory --enable-nontrapping-float-to-int \
   --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue \
   static/pkg/homeward-frontend_bg.wasm -o static/pkg/homeward-frontend_bg.wasm
 opt=$(stat -c %s static/pkg/homeward-frontend_bg.wasm)
@@ -26,5 +29,5 @@ basemap=$(cat static/basemap/*.json | wc -c)
 basemap_gz=$(cat static/basemap/*.json | gzip -9 | wc -c)
 echo "base map: $basemap bytes in static/basemap/ ($basemap_gz gzipped), a separate static file set"
 gz=$(gzip -9c static/pkg/homeward-frontend_bg.wasm | wc -c)
-echo "console wasm: $opt bytes after wasm-opt -Oz (${raw} before, ${gz} gzipped; budget 1048576)"
+echo "console wasm: $opt bytes after wasm-opt -Oz --converge (${raw} before, ${gz} gzipped; budget 1048576)"
 [ "$opt" -le 1048576 ] || { echo "console wasm exceeds the 1 MiB budget" >&2; exit 1; }
