@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use homeward_wire::{FlightEvent, LiveMessage, ReplayControl, ReplayState};
+use homeward_wire::{FlightEvent, LiveMessage, ReplayControl, ReplayState, Source};
 use tokio::sync::Notify;
 use tokio::time::Instant;
 
@@ -238,7 +238,11 @@ impl Decoders {
             if codecs.contains_key(&r.link) {
                 continue;
             }
-            let codec: Option<Box<dyn Codec>> = if ExportCodec::recognises(&r.data) {
+            // Imports of our exports name their links after the sources (`tracker`, ...,
+            // a payload); the JSON links' own datagrams start like a GeoJSON feature.
+            let exported = Source::OWN.iter().any(|s| s.as_str() == &*r.link)
+                || !link::ALL.contains(&&*r.link);
+            let codec: Option<Box<dyn Codec>> = if exported && ExportCodec::recognises(&r.data) {
                 Some(Box::new(ExportCodec::default()))
             } else {
                 // Replayed MAVLink frames reach nobody: the mission protocol talks to the real link.
@@ -362,4 +366,53 @@ fn replayed(flight_id: i64, records: Vec<(Arc<str>, Ingested)>) -> Stored {
         }
     }
     stored
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(link: &str, data: &str) -> Record {
+        Record {
+            position_ms: 0,
+            received_at_ms: 1_700_000_000_000,
+            link: link.into(),
+            data: data.as_bytes().to_vec(),
+        }
+    }
+
+    #[test]
+    fn json_links_replay_through_their_own_codecs_and_a_payloads_export_through_ours() {
+        let row = crate::export::csv(
+            "W3EAX-11",
+            &[homeward_wire::Fix {
+                time_ms: 1_604_760_000_000,
+                lat_deg: 39.65,
+                lon_deg: -77.31,
+                alt_m: Some(10_000.0),
+                course_deg: None,
+                speed_mps: None,
+            }],
+        );
+        let records = [
+            record(
+                link::PAYLOAD_SUMMARY,
+                r#"{"type": "PAYLOAD_SUMMARY", "callsign": "HORUS-V2", "latitude": -34.9, "longitude": 138.5, "altitude": 10231}"#,
+            ),
+            record(
+                link::CHASE_GPSD,
+                "{\"class\":\"TPV\",\"mode\":3,\"lat\":39.70,\"lon\":-77.31,\"altMSL\":250.0}\n",
+            ),
+            record("W3EAX-11", row.lines().nth(1).unwrap()),
+        ];
+        let mut decoders = Decoders::new(&records);
+        let mut batch = Batch::default();
+        for r in &records {
+            batch.add(&mut decoders, r);
+        }
+        let stored = replayed(1, batch.0);
+        let sources: Vec<&str> = stored.fixes.iter().map(|(s, _)| s.as_str()).collect();
+        assert_eq!(sources, ["HORUS-V2", "chase", "W3EAX-11"]);
+        assert!((stored.fixes[2].1.lat_deg - 39.65).abs() < 1e-9);
+    }
 }

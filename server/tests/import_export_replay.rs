@@ -426,7 +426,12 @@ async fn an_uploaded_log_becomes_a_flight_and_needs_the_token() {
     let server = Server::start(dir.path(), &[]);
     let log = std::fs::read(eoss_340()).unwrap();
     let url = server.url("/api/imports?name=EOSS%20340");
-    let client = reqwest::Client::new();
+    // No kept connections: the server answers the 401 without reading the 1.4 MB body and
+    // closes that connection, and a request sent on it meanwhile fails (IncompleteMessage).
+    let client = reqwest::Client::builder()
+        .pool_max_idle_per_host(0)
+        .build()
+        .unwrap();
     let r = client.post(&url).body(log.clone()).send().await.unwrap();
     assert_eq!(r.status(), 401);
 
