@@ -271,6 +271,8 @@ pub fn app() -> Html {
                 }
             }
             dispatch.dispatch(Action::Planned(Rc::new(view), ms));
+            // The sources' distances in the units just chosen.
+            crate::flight_feed::publish_apart(&s, &dispatch);
         });
     }
 

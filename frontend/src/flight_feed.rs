@@ -236,7 +236,7 @@ pub fn refilled(shown: &[Fix], fetched: Vec<Fix>) -> Vec<Fix> {
 }
 
 /// How far the sources are from the primary, for the status panel.
-fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
+pub fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
     let Some(m) = s.map.as_ref() else { return };
     let lasts: Vec<(&str, &Fix)> = s
         .sources

@@ -170,5 +170,18 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
     )
     .await;
     assert_eq!(v["ten"], colours[0].clone(), "colours stay: {v}");
+
+    // In imperial units the same distances read in feet or miles at once.
+    browser.click("units").await;
+    wait_until(
+        Duration::from_secs(10),
+        "the distances in imperial units",
+        || browser.js(STATE),
+        |v| {
+            let text = v["apart"].as_str().unwrap_or("");
+            text.contains("W3EAX-10 ↔ chase") && (text.ends_with(" mi") || text.ends_with(" ft"))
+        },
+    )
+    .await;
     browser.close().await;
 }
