@@ -344,7 +344,10 @@ pub async fn run(
         };
         tokio::select! {
             msg = rx.recv() => match msg {
-                Ok(LiveMessage::Fix { flight_id, source: s, fix }) if s.as_str() == source => {
+                // A callsign in any case: `--callsign w3eax-11` hears W3EAX-11.
+                Ok(LiveMessage::Fix { flight_id, source: s, fix })
+                    if s.as_str().eq_ignore_ascii_case(source) =>
+                {
                     let track = tracks.entry(flight_id).or_default();
                     // Time going backwards is a replay seeking back: start that flight afresh.
                     if track.last().is_some_and(|l| fix.time_ms < l.time_ms) {

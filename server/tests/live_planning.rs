@@ -169,3 +169,43 @@ async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_land
     let landing = prediction.landing.unwrap();
     assert!(best.lon_deg < landing.lon_deg && best.lon_deg > target.lon_deg);
 }
+
+/// Live planning follows an APRS payload named in lower case: callsigns are case-insensitive,
+/// and the fixes come as the station calls itself (`W3EAX-11`, the real NS-95 packets).
+#[tokio::test(flavor = "multi_thread")]
+async fn a_payload_named_in_lower_case_is_the_primary_live_planning_follows() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tnc = FakeSerial::new();
+    let server = Server::start(
+        dir.path(),
+        &[
+            "--tracker",
+            &format!("tnc2:{}", tnc.path),
+            "--callsign",
+            "w3eax-11",
+        ],
+    );
+    let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
+        .await
+        .unwrap();
+    for p in support::ns95_packets("W3EAX-11", 20) {
+        tnc.write(format!("{p}\r\n").as_bytes());
+    }
+    let prediction = tokio::time::timeout(Duration::from_secs(30), async {
+        loop {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
+            {
+                if prediction.burst.is_some() {
+                    return prediction;
+                }
+            }
+        }
+    })
+    .await
+    .expect("a prediction from W3EAX-11's ascent");
+    // The payload rose from 770 m past 10 km over Pennsylvania: the burst is ahead of it.
+    let burst = prediction.burst.unwrap();
+    assert!((39.0..41.0).contains(&burst.lat_deg), "{burst:?}");
+    assert!(burst.alt_m.unwrap() > 10_000.0, "{burst:?}");
+}
