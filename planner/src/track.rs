@@ -36,13 +36,38 @@ impl Track {
     }
 }
 
-/// Index of the highest of `fixes` (the last of equals), `None` when there are none.
+/// Fastest a balloon payload climbs or falls, m/s (a packed free fall high up): a fix further
+/// from the median of its neighbours than this allows over their time span is a glitch.
+const MAX_VERTICAL_MPS: f64 = 150.0;
+
+/// Index of the highest of `fixes` (the last of equals) that agrees with its neighbours,
+/// `None` when there are none: one corrupted altitude (a radio error that still passed the
+/// checksum, a receiver glitch) is not read as the burst.
 pub fn highest_index(fixes: &[Fix]) -> Option<usize> {
-    fixes
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.alt_m.total_cmp(&b.1.alt_m))
-        .map(|(i, _)| i)
+    let plausible = |i: usize| {
+        let (lo, hi) = (i.saturating_sub(2), (i + 3).min(fixes.len()));
+        let n = hi - lo;
+        if n < 3 {
+            return true;
+        }
+        let mut alts = [0.0; 5];
+        for (a, f) in alts.iter_mut().zip(&fixes[lo..hi]) {
+            *a = f.alt_m;
+        }
+        let alts = &mut alts[..n];
+        alts.sort_by(f64::total_cmp);
+        let span_s = (fixes[hi - 1].t_s - fixes[lo].t_s).max(1.0);
+        (fixes[i].alt_m - alts[n / 2]).abs() <= MAX_VERTICAL_MPS * span_s
+    };
+    let highest = |keep: &dyn Fn(usize) -> bool| {
+        fixes
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| keep(*i))
+            .max_by(|a, b| a.1.alt_m.total_cmp(&b.1.alt_m))
+            .map(|(i, _)| i)
+    };
+    highest(&plausible).or_else(|| highest(&|_| true))
 }
 
 /// Reads the GGA fixes of an NMEA log.
@@ -165,6 +190,36 @@ mod tests {
         assert_eq!(t.fixes.len(), 1);
         assert_eq!(t.skipped.len(), 1);
         assert_eq!(t.skipped[0].line, 3);
+    }
+
+    /// A 5 m/s climb at 1 Hz to its top (29,995 m, fix 5999), then a 20 m/s fall.
+    fn flight() -> Vec<Fix> {
+        let fix = |t: usize, alt_m: f64| Fix {
+            t_s: t as f64,
+            lat_deg: 40.0,
+            lon_deg: -104.0,
+            alt_m,
+        };
+        let up = (0..6000).map(|t| fix(t, 5.0 * t as f64));
+        let down = (1..1000).map(|k| fix(6000 + k, 30_000.0 - 20.0 * k as f64));
+        up.chain(down).collect()
+    }
+
+    #[test]
+    fn the_burst_is_the_highest_fix_that_agrees_with_its_neighbours() {
+        let mut fixes = flight();
+        assert_eq!(highest_index(&fixes), Some(5999));
+        // One altitude 8 km too high in the ascent, and one at the very start.
+        fixes[3000].alt_m += 8000.0;
+        fixes[0].alt_m = 40_000.0;
+        assert_eq!(highest_index(&fixes), Some(5999));
+        // Two glitches in a row are still outvoted by the three fixes around them.
+        fixes[4000].alt_m = 45_000.0;
+        fixes[4001].alt_m = 45_000.0;
+        assert_eq!(highest_index(&fixes), Some(5999));
+        // A track too short to judge keeps its highest fix.
+        assert_eq!(highest_index(&fixes[..2]), Some(0));
+        assert_eq!(highest_index(&[]), None);
     }
 
     #[test]

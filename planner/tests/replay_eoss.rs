@@ -188,3 +188,24 @@ fn live_prediction_while_still_ascending_is_a_release_now_on_the_plans_law() {
     assert!((p.landing.alt_m - p.ground.alt_m).abs() < 1e-3);
     assert_eq!(p.from, p.burst);
 }
+
+#[test]
+fn one_corrupted_altitude_is_not_taken_for_the_burst() {
+    let clean = track("EOSS-340-23");
+    let burst = clean.burst_index().unwrap();
+    let mut glitched = clean.clone();
+    // A fix mid-ascent reading 5 km above the real burst (as a radio error that still
+    // passed its checksum would).
+    let mid = burst / 2;
+    glitched.fixes[mid].alt_m = clean.fixes[burst].alt_m + 5000.0;
+    assert_eq!(glitched.burst_index(), Some(burst));
+    let a = predict_from_log(&clean, 900.0, &no_plan(), None).unwrap();
+    let b = predict_from_log(&glitched, 900.0, &no_plan(), None).unwrap();
+    assert_eq!(a.predicted.from, b.predicted.from);
+    assert!(
+        (a.miss_m - b.miss_m).abs() < 50.0,
+        "{} vs {}",
+        a.miss_m,
+        b.miss_m
+    );
+}
