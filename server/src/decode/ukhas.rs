@@ -222,10 +222,15 @@ pub fn report(s: &Sentence<'_>, layout: Option<&Layout>) -> Result<Report, Ukhas
     })
 }
 
-/// A whole line: the report it gives, or why none.
+/// A whole line: the report it gives, or why none. A layout is found by the payload's
+/// callsign in any case, as callsigns are matched everywhere.
 pub fn decode_line(line: &str, layouts: &BTreeMap<String, Layout>) -> Result<Report, UkhasError> {
     let s = parse_sentence(line)?;
-    report(&s, layouts.get(s.callsign))
+    let layout = layouts
+        .iter()
+        .find(|(call, _)| call.eq_ignore_ascii_case(s.callsign))
+        .map(|(_, l)| l);
+    report(&s, layout)
 }
 
 /// UKHAS sentence lines from a gateway (serial or UDP) or a log: one raw record per line.
@@ -363,6 +368,9 @@ mod tests {
         let line = with_crc("$$X1,7,1500,51.5,-0.12");
         let r = decode_line(&line, &layouts).unwrap();
         assert_eq!((r.alt_m, r.lat_deg, r.time), (Some(1500.0), 51.5, None));
+        // Configured as x1, heard as X1.
+        let lower = BTreeMap::from([("x1".to_string(), "id,alt,lat,lon".parse().unwrap())]);
+        assert_eq!(decode_line(&line, &lower).unwrap().alt_m, Some(1500.0));
     }
 
     #[test]
