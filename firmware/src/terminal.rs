@@ -74,6 +74,20 @@ pub enum Stage {
 }
 
 impl Stage {
+    /// The stage from its HEARTBEAT code (custom_mode bits 8–15: 1 HOMING … 4 FINAL LEG; 0
+    /// is no terminal guidance).
+    pub fn from_code(code: u8) -> Option<Stage> {
+        use Stage::*;
+        [Homing, Pattern, Approach, Final]
+            .get(usize::from(code).wrapping_sub(1))
+            .copied()
+    }
+
+    /// Its HEARTBEAT code (see `from_code`).
+    pub fn code(stage: Option<Stage>) -> u8 {
+        stage.map_or(0, |s| s as u8 + 1)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Stage::Homing => "HOMING",

@@ -8,6 +8,7 @@ use crate::mathf::sin_cos;
 use crate::mavlink::msg::*;
 use crate::mavlink::{MAV_AUTOPILOT_GENERIC, MAV_TYPE_PARAFOIL};
 use crate::phase::Phase;
+use crate::terminal::Stage;
 
 /// SERVO_OUTPUT_RAW value of an energised / idle relay channel.
 const RELAY_ON_US: u16 = 2000;
@@ -24,7 +25,8 @@ pub(super) fn send_all<S: Sink>(link: &mut Link, now_ms: u32, ap: &Autopilot, ou
         MAV_STATE_CRITICAL
     };
     let hb = Heartbeat {
-        custom_mode: phase as u32,
+        // Bits 0–7 the flight phase, 8–15 the terminal guidance stage (`Stage::code`).
+        custom_mode: phase as u32 | u32::from(Stage::code(ap.stage())) << 8,
         mav_type: MAV_TYPE_PARAFOIL,
         autopilot: MAV_AUTOPILOT_GENERIC,
         base_mode: MAV_MODE_FLAG_CUSTOM_MODE_ENABLED

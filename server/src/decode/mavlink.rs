@@ -5,6 +5,7 @@ use homeward_firmware::mavlink::frame::Drop;
 use homeward_firmware::mavlink::msg::*;
 use homeward_firmware::mavlink::{FrameParser, RxFrame};
 use homeward_firmware::phase::Phase;
+use homeward_firmware::terminal::Stage;
 use homeward_wire::Fix;
 
 use super::range::{self, Reasons};
@@ -24,6 +25,8 @@ pub struct MavlinkDecoder {
     parser: FrameParser,
     stats: MavlinkStats,
     phase: Option<Phase>,
+    /// The terminal guidance stage the last HEARTBEAT gave (`None`: not steering to it).
+    stage: Option<Stage>,
     servo_us: Option<u16>,
     mission_current: Option<u16>,
     /// The last on-board wind estimate, (east, north) m/s.
@@ -70,7 +73,8 @@ impl MavlinkDecoder {
 
     fn observe(&mut self, frame: &RxFrame, received_at_ms: i64, out: &mut Vec<Observation>) {
         if let Some(hb) = frame.decode::<Heartbeat>() {
-            let phase = u8::try_from(hb.custom_mode).ok().and_then(Phase::from_u8);
+            // custom_mode: the phase in bits 0–7, the terminal stage in bits 8–15.
+            let phase = Phase::from_u8((hb.custom_mode & 0xFF) as u8);
             if let Some(p) = phase {
                 if let Some(prev) = self.phase.filter(|prev| *prev != p) {
                     out.push(Observation::Event {
@@ -79,6 +83,17 @@ impl MavlinkDecoder {
                     });
                 }
                 self.phase = Some(p);
+                let stage = Stage::from_code((hb.custom_mode >> 8) as u8);
+                if stage != self.stage {
+                    if let Some(now) = stage {
+                        let name = |s: Option<Stage>| s.map_or("SEEK", Stage::name);
+                        out.push(Observation::Event {
+                            kind: "stage".into(),
+                            message: format!("{} → {}", name(self.stage), now.name()),
+                        });
+                    }
+                    self.stage = stage;
+                }
             }
             out.push(Observation::Status(StatusSample {
                 time_ms: received_at_ms,
@@ -160,6 +175,40 @@ mod tests {
             matches!(&obs[1], Observation::Event { kind, message } if kind == "phase" && message == "ASCENT → RELEASE")
         );
         assert!(matches!(&obs[2], Observation::Status(s) if s.phase.to_string() == "RELEASE"));
+    }
+
+    #[test]
+    fn the_terminal_stage_rides_in_the_heartbeat_and_its_changes_are_events() {
+        let mut w = FrameWriter::new(1, 1);
+        let mut bytes = Vec::new();
+        for stage in [
+            None,
+            Some(Stage::Homing),
+            Some(Stage::Pattern),
+            Some(Stage::Pattern),
+        ] {
+            let hb = Heartbeat {
+                custom_mode: Phase::Control as u32 | u32::from(Stage::code(stage)) << 8,
+                mav_type: 28,
+                ..Default::default()
+            };
+            bytes.extend(frame(&mut w, &hb));
+        }
+        let mut d = MavlinkDecoder::new();
+        let (mut obs, mut frames) = (Vec::new(), Vec::new());
+        d.push(&bytes, 5, &mut obs, &mut frames);
+        let events: Vec<_> = obs
+            .iter()
+            .filter_map(|o| match o {
+                Observation::Event { kind, message } => Some(format!("{kind}: {message}")),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(events, ["stage: SEEK → HOMING", "stage: HOMING → PATTERN"]);
+        // The phase still reads as CONTROL with the stage beside it.
+        assert!(obs
+            .iter()
+            .all(|o| !matches!(o, Observation::Status(s) if s.phase.to_string() != "CONTROL")));
     }
 
     #[test]

@@ -237,10 +237,13 @@ impl Phase {
     pub const PRELAUNCH: Phase = Phase::Known(FirmwarePhase::Prelaunch);
 
     /// The phase of a heartbeat's custom mode.
+    /// From HEARTBEAT's custom_mode: the phase is its low byte (the next holds the terminal
+    /// guidance stage).
     pub fn from_custom_mode(mode: u32) -> Phase {
-        u8::try_from(mode)
+        u8::try_from(mode & 0xFF)
             .ok()
             .and_then(FirmwarePhase::from_u8)
+            .filter(|_| mode >> 16 == 0)
             .map_or(Phase::Unknown(mode), Phase::Known)
     }
 }
@@ -354,6 +357,8 @@ mod tests {
         assert_eq!(json(Phase::from_custom_mode(0)), "PRELAUNCH");
         assert_eq!(json(Phase::from_custom_mode(3)), "FREE_FALL");
         assert_eq!(json(Phase::from_custom_mode(77)), "UNKNOWN(77)");
+        // The terminal stage in the next byte leaves the phase as it is.
+        assert_eq!(json(Phase::from_custom_mode(5 | 2 << 8)), "CONTROL");
         for s in ["LANDED", "UNKNOWN(77)"] {
             let p: Phase = serde_json::from_value(serde_json::json!(s)).unwrap();
             assert_eq!(p.to_string(), s);
