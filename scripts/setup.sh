@@ -3,7 +3,8 @@
 # already there, so a second run takes seconds. Called by scripts/run.sh and scripts/test.sh.
 #   apt:    AVR cross compiler + libc, simavr (+ headers for the test harness), Chromium and
 #           ChromeDriver for browser tests, sqlite3 (scripts/sqlx-prepare.sh), Direwolf (its
-#           gen_packets and KISS TCP port in server/tests/tracker_direwolf.rs)
+#           gen_packets and KISS TCP port in server/tests/tracker_direwolf.rs), python3-eccodes
+#           (ECMWF's GRIB decoder for scripts/gfs_independent.py, server/tests/gfs_independent.rs)
 #   rustup: wasm32 target, rustfmt and clippy on stable; the AVR firmware's pinned nightly
 #           (firmware/avr/rust-toolchain.toml) + rust-src (-Zbuild-std)
 #   cargo:  wasm-bindgen-cli, pinned to the wasm-bindgen version in Cargo.lock
@@ -21,7 +22,7 @@ PYMAVLINK_VERSION=2.4.50
 
 # ---- Debian packages
 APT_PKGS=(gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev pkg-config gcc
-          chromium chromium-driver sqlite3 direwolf)
+          chromium chromium-driver sqlite3 direwolf python3-eccodes)
 command -v node >/dev/null && command -v npm >/dev/null || APT_PKGS+=(nodejs npm)
 missing=()
 for p in "${APT_PKGS[@]}"; do
