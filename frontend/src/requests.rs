@@ -97,10 +97,11 @@ pub fn check_with_server(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) {
     else {
         return;
     };
+    // Kept with the flight shown: live planning then predicts it on this plan.
     let request = PlanRequest {
         scenario_toml,
         wind_file: Some(ui.inputs.wind_text.clone()),
-        flight_id: None,
+        flight_id: ui.flight_id,
     };
     let (view, dispatch) = (ui.plan.clone(), dispatch.clone());
     wasm_bindgen_futures::spawn_local(async move {

@@ -12,6 +12,7 @@ use std::time::Duration;
 
 use homeward_planner::canopy::CanopyPerformance;
 use homeward_planner::geo::LocalFrame;
+use homeward_planner::mission::ascent_rate_and_burst;
 use homeward_planner::predict::descent::Drag;
 use homeward_planner::predict::descent_fit::DescentPrior;
 use homeward_planner::predict::State;
@@ -21,19 +22,21 @@ use homeward_planner::replay::{
     known_winds, predict_ascending, predict_descent, vertical_speed_mps, Assumptions, Ground,
     GroundSource,
 };
-use homeward_planner::scenario::FreeFallSpec;
+use homeward_planner::scenario::{FreeFallSpec, Scenario};
 use homeward_planner::track::Fix as TrackFix;
 use homeward_planner::wind::WindField;
 use homeward_wire::{Fix, GeoPoint, LiveMessage, LivePrediction, Waypoint};
 use serde::Deserialize;
+use std::str::FromStr;
 use tokio::sync::broadcast::error::RecvError;
 
 use crate::live::Hub;
 use crate::store::Store;
 use crate::wind::Dataset;
 
-/// What live planning assumes about the flight where it cannot measure it: the server's
-/// settings (`[live_planning]` in the config file), the same for every flight.
+/// What live planning assumes about the flight where it cannot measure it: the flight's
+/// latest plan where it has one ([`LivePlanConfig::for_plan`]), else the server's settings
+/// (`[live_planning]` in the config file).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LivePlanConfig {
@@ -132,6 +135,31 @@ impl LivePlanConfig {
             self.canopy.sink_mps,
             self.canopy.sink_mps > 0.0,
         )
+    }
+
+    /// These settings with what the flight's own plan says in their place: its release
+    /// altitude (burst or cut-down), its parachute or packed fall, its parafoil, its target's
+    /// ground. What the plan does not say stays the server's.
+    pub fn for_plan(&self, s: &Scenario) -> LivePlanConfig {
+        let mut c = self.clone();
+        if let Ok((_, release_alt_m)) = ascent_rate_and_burst(s) {
+            c.burst_alt_m = release_alt_m;
+        }
+        match (&s.parachute, s.free_fall) {
+            (Some(p), _) => c.descent_rate_mps = Some(p.descent_rate_mps),
+            (None, Some(f)) => {
+                c.descent_rate_mps = None;
+                c.free_fall = Some(f);
+            }
+            (None, None) => {}
+        }
+        if let Some(canopy) = s.canopy() {
+            c.canopy = canopy;
+        }
+        if let Some(t) = s.target {
+            c.ground_alt_m = Some(t.alt_m);
+        }
+        c
     }
 
     /// The planner's assumptions from these settings.
@@ -375,12 +403,20 @@ pub async fn run(
                     (forecast.current(), cfg.clone(), hub.clone(), store.clone(), watch.clone());
                 busy = Some(tokio::spawn(async move {
                     let targets = store.flight_targets().await.unwrap_or_default();
+                    let plans = store.flight_plans().await.unwrap_or_default();
                     let hub2 = hub.clone();
                     let done = tokio::task::spawn_blocking(move || {
                         let mut out = Vec::new();
                         for (flight_id, fixes) in jobs {
                             let target = targets.get(&flight_id);
-                            if let Some(prediction) = compute(&fixes, ds.as_ref(), &c, target, crate::store::now_ms()) {
+                            // The flight's own plan where it has one (a stored plan parsed
+                            // when it was made; one that no longer parses is not used).
+                            let own = plans
+                                .get(&flight_id)
+                                .and_then(|text| Scenario::from_str(text).ok())
+                                .map(|s| c.for_plan(&s));
+                            let cfg = own.as_ref().unwrap_or(&c);
+                            if let Some(prediction) = compute(&fixes, ds.as_ref(), cfg, target, crate::store::now_ms()) {
                                 hub2.publish(&LiveMessage::Prediction { flight_id, prediction: prediction.clone() });
                                 out.push((flight_id, prediction));
                             }
@@ -443,6 +479,31 @@ async fn report_reach(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_flights_plan_overrides_the_settings_it_speaks_of() {
+        let example = include_str!("../../planner/scenarios/example.toml");
+        let server = LivePlanConfig {
+            descent_rate_mps: Some(4.0),
+            ..LivePlanConfig::default()
+        };
+        // The example: 28 km burst, a packed fall to a parafoil, a target at 1,500 m.
+        let s = Scenario::from_str(example).unwrap();
+        let c = server.for_plan(&s);
+        assert_eq!(c.burst_alt_m, 28_000.0);
+        assert_eq!((c.descent_rate_mps, c.free_fall), (None, s.free_fall));
+        assert_eq!(c.ground_alt_m, Some(1500.0));
+        assert_eq!(c.canopy, s.canopy().unwrap());
+        assert_eq!(c.min_interval, server.min_interval);
+        // Under a parachute, cut down at 20 km: the plan's rate and the cut-down altitude.
+        let chute = "[launch]\nlat_deg = 39.6\nlon_deg = -104.0\nalt_m = 1600.0\n\
+            [ascent]\nrate_mps = 5.0\nburst_alt_m = 28000.0\ncut_alt_m = 20000.0\n\
+            [parachute]\ndescent_rate_mps = 6.0\n\
+            [wind]\nsource = \"constant\"\nspeed_mps = 5.0\ndirection_deg = 270.0\n";
+        let s = Scenario::from_str(chute).unwrap();
+        let c = server.for_plan(&s);
+        assert_eq!((c.burst_alt_m, c.descent_rate_mps), (20_000.0, Some(6.0)));
+    }
 
     /// A balloon rising at 5 m/s in a 10 m/s westerly, then falling under a 5 m/s (sea level)
     /// parachute: one fix per second.

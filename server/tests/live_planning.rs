@@ -209,3 +209,68 @@ async fn a_payload_named_in_lower_case_is_the_primary_live_planning_follows() {
     assert!((39.0..41.0).contains(&burst.lat_deg), "{burst:?}");
     assert!(burst.alt_m.unwrap() > 10_000.0, "{burst:?}");
 }
+
+/// A flight planned on the server is predicted on its own plan's assumptions: here its
+/// balloon bursts at the plan's 26 km, not at the server's default 30 km.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_planned_flight_is_predicted_on_its_own_plans_assumptions() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
+        .await
+        .unwrap();
+    let fix = |i: u32| {
+        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
+        epoch(
+            &format!("10{:02}{:02}", i / 60, i % 60),
+            39.6,
+            lon,
+            1600.0 + 5.0 * f64::from(i),
+        )
+    };
+    tracker.write(fix(0).as_bytes());
+    let flight_id = tokio::time::timeout(Duration::from_secs(20), async {
+        loop {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            if let LiveMessage::Fix { flight_id, .. } = serde_json::from_str(&text).unwrap() {
+                return flight_id;
+            }
+        }
+    })
+    .await
+    .expect("the flight's first fix");
+    let scenario =
+        std::fs::read_to_string(support::repo_root().join("planner/scenarios/example.toml"))
+            .unwrap()
+            .replace("burst_alt_m = 28000.0", "burst_alt_m = 26000.0");
+    let resp = reqwest::Client::new()
+        .post(server.url("/api/plan"))
+        .bearer_auth(server.token())
+        .json(&serde_json::json!({ "scenario_toml": scenario, "flight_id": flight_id }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    for i in 1..180u32 {
+        tracker.write(fix(i).as_bytes());
+    }
+    let burst = tokio::time::timeout(Duration::from_secs(30), async {
+        loop {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
+            {
+                if let Some(b) = prediction.burst {
+                    return b;
+                }
+            }
+        }
+    })
+    .await
+    .expect("a prediction with a burst point");
+    let alt = burst.alt_m.unwrap();
+    assert!(
+        (alt - 26_000.0).abs() < 1.0,
+        "burst at the plan's 26 km, got {alt} m"
+    );
+}

@@ -1,5 +1,7 @@
 //! Plans as computed: the scenario given and the planner's GeoJSON.
 
+use std::collections::HashMap;
+
 use super::Store;
 
 impl Store {
@@ -20,5 +22,17 @@ impl Store {
         .execute(&self.writer)
         .await?
         .last_insert_rowid())
+    }
+
+    /// Each flight's latest plan, as the scenario text it was planned from: what live
+    /// planning assumes about that flight.
+    pub async fn flight_plans(&self) -> anyhow::Result<HashMap<i64, String>> {
+        let rows: Vec<(i64, String)> = sqlx::query_as(
+            "SELECT p.flight_id, p.scenario_json FROM plans p
+             WHERE p.id = (SELECT MAX(q.id) FROM plans q WHERE q.flight_id = p.flight_id)",
+        )
+        .fetch_all(&self.readers)
+        .await?;
+        Ok(rows.into_iter().collect())
     }
 }
