@@ -13,7 +13,9 @@
 //! 3. Reads under live ingest (issue 16 item 4): the real `homeward` process with a real
 //!    flight imported (EOSS-340-23, ~7,500 fixes), 500 concurrent track reads in waves
 //!    while the tracker PTY delivers an epoch every 50 ms to one console; errors counted
-//!    (target 0), and the fix delay PTY write -> console during the reads (p50, p99).
+//!    (target 0), read latency and the fix delay PTY write -> console during the reads
+//!    (p50, p99). Twice: all reading the same track (many consoles opening one flight:
+//!    reads share a body) and each its own time window (nothing shared: the cost of a read).
 //!
 //! Bounded loops on loopback only; it stops by itself in a few minutes. Name `ingest`,
 //! `fanout` or `reads` after `--` to run one part only.
@@ -50,9 +52,10 @@ fn epoch(i: usize) -> String {
     ))
 }
 
+/// The median; NaN of nothing.
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -289,9 +292,20 @@ const READERS: usize = 500;
 const READ_WAVES: usize = 4;
 const READS_EPOCH_PERIOD: Duration = Duration::from_millis(50);
 
-/// One trial of reads under ingest: (reads done, reads failed, read wall time s, fix
-/// delays ms while reading).
-async fn reads_trial() -> (usize, usize, f64, Vec<f64>) {
+/// What one trial of reads under ingest saw.
+struct ReadsTrial {
+    done: usize,
+    failed: usize,
+    read_s: f64,
+    /// Each successful read, request sent -> whole body in, ms.
+    latencies_ms: Vec<f64>,
+    /// Live fix delays while reading, ms.
+    delays_ms: Vec<f64>,
+}
+
+/// One trial of reads under ingest. `distinct`: each reader of a wave asks its own time
+/// window (all of the track still), so no two reads can share a body.
+async fn reads_trial(distinct: bool) -> ReadsTrial {
     let dir = tempfile::tempdir().expect("temp dir");
     let shared = std::env::var_os("HOMEWARD_SHARED_DATA")
         .map(std::path::PathBuf::from)
@@ -366,23 +380,34 @@ async fn reads_trial() -> (usize, usize, f64, Vec<f64>) {
     let url = format!("{http_base}/api/flights/1/track");
     reading.store(true, std::sync::atomic::Ordering::Relaxed);
     let start = Instant::now();
-    let (mut done, mut failed) = (0, 0);
+    let (mut done, mut failed, mut latencies_ms) = (0, 0, Vec::new());
     for _ in 0..READ_WAVES {
         let wave: Vec<_> = (0..READERS)
-            .map(|_| {
-                let (http, url) = (http.clone(), url.clone());
+            .map(|i| {
+                let http = http.clone();
+                let url = if distinct {
+                    format!("{url}?from_ms={i}")
+                } else {
+                    url.clone()
+                };
                 tokio::spawn(async move {
+                    let sent = Instant::now();
                     match http.get(&url).send().await {
-                        Ok(r) if r.status().is_success() => r.bytes().await.is_ok(),
-                        _ => false,
+                        Ok(r) if r.status().is_success() => r
+                            .bytes()
+                            .await
+                            .ok()
+                            .map(|_| sent.elapsed().as_secs_f64() * 1000.0),
+                        _ => None,
                     }
                 })
             })
             .collect();
         for r in wave {
             done += 1;
-            if !r.await.unwrap_or(false) {
-                failed += 1;
+            match r.await.ok().flatten() {
+                Some(ms) => latencies_ms.push(ms),
+                None => failed += 1,
             }
         }
     }
@@ -392,45 +417,74 @@ async fn reads_trial() -> (usize, usize, f64, Vec<f64>) {
     let _ = feeder.await;
     drop(server);
     let _ = console.await;
-    let delays = std::mem::take(&mut *delays.lock().expect("delays"));
-    (done, failed, read_s, delays)
+    let delays_ms = std::mem::take(&mut *delays.lock().expect("delays"));
+    ReadsTrial {
+        done,
+        failed,
+        read_s,
+        latencies_ms,
+        delays_ms,
+    }
 }
 
 fn reads(runtime: &tokio::runtime::Runtime) {
+    for distinct in [false, true] {
+        reads_of(runtime, distinct);
+    }
+}
+
+fn reads_of(runtime: &tokio::runtime::Runtime, distinct: bool) {
+    let what = if distinct {
+        "reads (each its own window)"
+    } else {
+        "reads (the same track)"
+    };
     let (mut rates, mut p50s, mut p99s, mut maxes) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut read_p50s, mut read_p99s) = (Vec::new(), Vec::new());
     let (mut total, mut errors, mut fixes) = (0, 0, 0);
     for _ in 0..TRIALS {
-        let (done, failed, read_s, mut lat) = runtime.block_on(reads_trial());
-        lat.sort_by(f64::total_cmp);
+        let mut t = runtime.block_on(reads_trial(distinct));
+        t.latencies_ms.sort_by(f64::total_cmp);
+        t.delays_ms.sort_by(f64::total_cmp);
+        let (done, failed, read_s, lat) = (t.done, t.failed, t.read_s, &t.delays_ms);
+        if !t.latencies_ms.is_empty() {
+            read_p50s.push(percentile(&t.latencies_ms, 0.50));
+            read_p99s.push(percentile(&t.latencies_ms, 0.99));
+        }
         if !lat.is_empty() {
             println!(
-                "reads: trial: {done} reads, {failed} errors, {read_s:.1} s; {} live fixes, p50 {:.1} ms, p99 {:.1} ms",
+                "{what}: trial: {done} reads, {failed} errors, {read_s:.1} s, read p50 {:.0} ms p99 {:.0} ms; \
+                 {} live fixes, p50 {:.1} ms, p99 {:.1} ms",
+                read_p50s.last().unwrap_or(&f64::NAN),
+                read_p99s.last().unwrap_or(&f64::NAN),
                 lat.len(),
-                percentile(&lat, 0.50),
-                percentile(&lat, 0.99)
+                percentile(lat, 0.50),
+                percentile(lat, 0.99)
             );
         }
         total += done;
         errors += failed;
         rates.push(done as f64 / read_s);
         if lat.is_empty() {
-            println!("reads: no live fix arrived while reading");
+            println!("{what}: no live fix arrived while reading");
             continue;
         }
         fixes += lat.len();
-        p50s.push(percentile(&lat, 0.50));
-        p99s.push(percentile(&lat, 0.99));
+        p50s.push(percentile(lat, 0.50));
+        p99s.push(percentile(lat, 0.99));
         maxes.push(*lat.last().unwrap_or(&0.0));
     }
     println!(
-        "reads: {total} track reads ({READ_WAVES} waves of {READERS} concurrent, ~7,500 fixes each), \
-         {errors} errors (target 0), {:.0} reads/s",
-        median(rates)
+        "{what}: {total} track reads ({READ_WAVES} waves of {READERS} concurrent, ~7,500 fixes each), \
+         {errors} errors (target 0), {:.0} reads/s, read latency p50 {:.0} ms, p99 {:.0} ms",
+        median(rates),
+        median(read_p50s),
+        median(read_p99s)
     );
     if !p50s.is_empty() {
         println!(
-            "reads: live fixes during the reads ({fixes} in all, one every {} ms): PTY write -> console \
+            "{what}: live fixes during the reads ({fixes} in all, one every {} ms): PTY write -> console \
              p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
             READS_EPOCH_PERIOD.as_millis(),
             median(p50s),

@@ -147,6 +147,8 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         planner: Default::default(),
         allowed_hosts: api::AllowedHosts(std::sync::Arc::new(allowed_hosts)),
         primary: api::Primary(cfg.primary.clone()),
+        reads: Default::default(),
+        tracks: Default::default(),
         document: Default::default(),
         tiles: Tiles(tiles),
         console: ConsoleConfig {

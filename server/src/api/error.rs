@@ -36,19 +36,38 @@ impl ApiError {
     }
 }
 
+/// Seconds a 503 asks the client to wait before trying again: every 503 is work that is
+/// momentarily full (read turns, planner slots, job slots), not a broken server.
+pub const RETRY_AFTER_S: u32 = 1;
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let body = homeward_wire::ApiError {
             status: self.status.as_u16(),
             message: self.message,
         };
-        (self.status, Json(body)).into_response()
+        let mut response = (self.status, Json(body)).into_response();
+        if self.status == StatusCode::SERVICE_UNAVAILABLE {
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, RETRY_AFTER_S.into());
+        }
+        response
     }
 }
 
-/// Store and other internal failures: logged in full, reported without internals.
+/// Store and other internal failures: logged in full, reported without internals. A read
+/// that found no free store connection in time is a 503 (try again), not a failure.
 impl From<anyhow::Error> for ApiError {
     fn from(e: anyhow::Error) -> Self {
+        if matches!(e.downcast_ref(), Some(sqlx::Error::PoolTimedOut)) {
+            tracing::warn!("a read found no free store connection in time");
+            return Self {
+                status: StatusCode::SERVICE_UNAVAILABLE,
+                message: "the flight store is busy with other reads; try again in a second"
+                    .into(),
+            };
+        }
         tracing::error!(error = format!("{e:#}"), "request failed");
         Self {
             status: StatusCode::INTERNAL_SERVER_ERROR,

@@ -106,8 +106,8 @@ async fn export_file(
     ))
 }
 
-/// Fixes read from the store per chunk of this many.
-const EXPORT_CHUNK: usize = 2000;
+/// Fixes read from the store per chunk (at most as many as a reader runs ahead by).
+const EXPORT_CHUNK: usize = 1024;
 
 /// The export written as it is read from the store, one chunk of fixes at a time, so a
 /// long flight's file never sits whole in memory (issue 16 item 4). A store error cuts the

@@ -1,13 +1,16 @@
 //! Flights: list, create, rename, hide; their tracks and events.
 
+use axum::body::Bytes;
 use axum::extract::State;
-use axum::http::StatusCode;
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
 use homeward_wire::{Flight, FlightEvent, Track};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path, Query};
 use super::responses::{FlightId, NoFlight};
+use super::track_cache::TrackCache;
 use super::{ApiError, AppState};
 use crate::links::CurrentFlight;
 use crate::store::{now_ms, FlightPatch, NewFlight, Store, TrackQuery};
@@ -146,9 +149,10 @@ async fn delete(
               NoFlight))]
 async fn track(
     State(store): State<Store>,
+    State(tracks): State<TrackCache>,
     Path(id): Path<i64>,
     Query(mut q): Query<TrackQuery>,
-) -> Result<Json<Track>, ApiError> {
+) -> Result<Response, ApiError> {
     if let (Some(from), Some(to)) = (q.from_ms, q.to_ms) {
         if from > to {
             return Err(ApiError::bad_request(format!(
@@ -163,10 +167,19 @@ async fn track(
         q.source = Some(super::sources::check_source(&store, id, s).await?);
     }
     require_flight(&store, id).await?;
-    Ok(Json(Track {
-        flight_id: id,
-        fixes: store.track(id, &q).await?,
-    }))
+    let version = store.track_version(id, &q).await?;
+    let body = tracks
+        .body(id, &q, version, || async {
+            let track = Track {
+                flight_id: id,
+                fixes: store.track_at(id, &q, version).await?,
+            };
+            serde_json::to_vec(&track)
+                .map(Bytes::from)
+                .map_err(|e| ApiError::from(anyhow::Error::new(e)))
+        })
+        .await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }
 
 /// The flight's events (phases, link gaps, mission attempts)

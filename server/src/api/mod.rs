@@ -15,6 +15,7 @@ mod mission;
 pub mod openapi;
 pub mod parse_errors;
 mod plan;
+pub mod read_gate;
 mod replay;
 mod responses;
 mod sources;
@@ -22,6 +23,7 @@ pub mod state;
 mod system;
 mod tawhiri;
 mod tiles;
+mod track_cache;
 mod window;
 
 use std::sync::Arc;
@@ -39,7 +41,7 @@ use crate::auth::Token;
 
 /// Every `/api` route with its documentation, token check included, before the state is
 /// given.
-fn api(token: Token) -> OpenApiRouter<AppState> {
+fn api(token: Token, reads: read_gate::ReadGate) -> OpenApiRouter<AppState> {
     let writes = [
         flights::writes(),
         imports::writes(),
@@ -56,13 +58,19 @@ fn api(token: Token) -> OpenApiRouter<AppState> {
         token,
         auth::require_token,
     ));
+    // What reads the flight store waits its turn at the read connections.
+    let store_reads = [flights::reads(), exports::reads(), sources::reads()]
+        .into_iter()
+        .fold(OpenApiRouter::new(), OpenApiRouter::merge)
+        .route_layer(axum::middleware::from_fn_with_state(
+            reads,
+            read_gate::admit,
+        ));
     [
-        flights::reads(),
+        store_reads,
         live::reads(),
-        exports::reads(),
         jobs::reads(),
         plan::reads(),
-        sources::reads(),
         tawhiri::reads(),
         openapi::reads(),
         system::reads(),
@@ -77,7 +85,7 @@ fn api(token: Token) -> OpenApiRouter<AppState> {
 /// offline tiles and the console's static files.
 pub fn router(mut state: AppState, console: &crate::console::Console) -> Router {
     let (api, doc) = OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
-        .nest("/api", api(state.token.clone()))
+        .nest("/api", api(state.token.clone(), state.reads.clone()))
         .split_for_parts();
     state.document = openapi::Document(Arc::new(doc));
     let host_check = axum::middleware::from_fn_with_state(state.clone(), access::check_host);

@@ -9,6 +9,8 @@ use homeward_wire::ConsoleConfig;
 
 use super::access::AllowedHosts;
 use super::openapi::Document;
+use super::read_gate::ReadGate;
+use super::track_cache::TrackCache;
 use crate::auth::Token;
 use crate::forecast::SharedForecast;
 use crate::jobs::Jobs;
@@ -81,6 +83,10 @@ pub struct AppState {
     pub planner: PlannerSlots,
     pub allowed_hosts: AllowedHosts,
     pub primary: Primary,
+    /// Turns at the store's read connections (see [`super::read_gate`]).
+    pub reads: ReadGate,
+    /// Track bodies shared between concurrent readers of the same track.
+    pub tracks: TrackCache,
     /// Set by [`super::router`] from the routers it builds.
     pub document: Document,
 }

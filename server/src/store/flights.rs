@@ -2,7 +2,6 @@
 
 use std::collections::HashMap;
 
-use futures_util::StreamExt;
 use homeward_wire::{Fix, Flight, GeoPoint, Source, Waypoint};
 use serde::Deserialize;
 
@@ -27,7 +26,7 @@ pub struct FlightPatch {
 }
 
 /// Which fixes of a flight to return.
-#[derive(Debug, Clone, Default, Deserialize, utoipa::IntoParams)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct TrackQuery {
     /// Source of the fixes: `tracker`, `autopilot`, `chase` or a payload's name
@@ -40,6 +39,24 @@ pub struct TrackQuery {
     pub to_ms: Option<i64>,
     /// Thin the track to at most this many points (first and last kept).
     pub max_points: Option<usize>,
+}
+
+/// What a track query selects at one moment: its number of fixes and the newest row id
+/// among them. Fixes are never changed or removed, so equal versions mean equal tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrackVersion {
+    pub fixes: i64,
+    pub last_id: i64,
+}
+
+/// The source and time window of a track query, as bound in SQL.
+fn track_range(q: &TrackQuery) -> (&str, i64, i64) {
+    let source = q.source.as_ref().unwrap_or(&Source::Tracker).as_str();
+    (
+        source,
+        q.from_ms.unwrap_or(i64::MIN),
+        q.to_ms.unwrap_or(i64::MAX),
+    )
 }
 
 impl Store {
@@ -220,20 +237,16 @@ impl Store {
         .is_some())
     }
 
-    /// The fixes of one flight from one source, in time order, filtered and thinned by `q`.
-    /// Thinning happens in SQL, so a 20,000-point track read for 1,000 points moves 1,000
-    /// rows, not 20,000.
-    pub async fn track(&self, flight_id: i64, q: &TrackQuery) -> anyhow::Result<Vec<Fix>> {
-        let source = q.source.clone().unwrap_or(Source::Tracker);
-        let source = source.as_str();
-        let from = q.from_ms.unwrap_or(i64::MIN);
-        let to = q.to_ms.unwrap_or(i64::MAX);
-        // No limit: every row (the thinning below keeps all of them).
-        let max_points = q
-            .max_points
-            .map_or(i64::MAX, |m| i64::try_from(m).unwrap_or(i64::MAX));
-        let n = sqlx::query_scalar!(
-            r#"SELECT COUNT(*) AS "n!: i64" FROM fixes
+    /// How many fixes `q` selects and the newest row among them: fixes are only ever added,
+    /// so a read of the same query with the same version returns the same fixes.
+    pub async fn track_version(
+        &self,
+        flight_id: i64,
+        q: &TrackQuery,
+    ) -> anyhow::Result<TrackVersion> {
+        let (source, from, to) = track_range(q);
+        let row = sqlx::query!(
+            r#"SELECT COUNT(*) AS "fixes!: i64", COALESCE(MAX(id), 0) AS "last_id!: i64" FROM fixes
                WHERE flight_id = ? AND source = ? AND time_ms >= ? AND time_ms <= ?"#,
             flight_id,
             source,
@@ -242,14 +255,54 @@ impl Store {
         )
         .fetch_one(&self.readers)
         .await?;
+        Ok(TrackVersion {
+            fixes: row.fixes,
+            last_id: row.last_id,
+        })
+    }
+
+    /// The fixes of one flight from one source, in time order, filtered and thinned by `q`.
+    pub async fn track(&self, flight_id: i64, q: &TrackQuery) -> anyhow::Result<Vec<Fix>> {
+        let version = self.track_version(flight_id, q).await?;
+        self.track_at(flight_id, q, version).await
+    }
+
+    /// The fixes of [`Store::track`] as they were at `version` (rows added since are left
+    /// out). Thinning happens in SQL, so a 20,000-point track read for 1,000 points moves
+    /// 1,000 rows, not 20,000.
+    pub async fn track_at(
+        &self,
+        flight_id: i64,
+        q: &TrackQuery,
+        version: TrackVersion,
+    ) -> anyhow::Result<Vec<Fix>> {
+        let (source, from, to) = track_range(q);
+        let (n, last_id) = (version.fixes, version.last_id);
+        let max_points = q
+            .max_points
+            .map_or(i64::MAX, |m| i64::try_from(m).unwrap_or(i64::MAX));
+        if max_points >= n {
+            return Ok(sqlx::query_as!(
+                Fix,
+                "SELECT time_ms, lat_deg, lon_deg, alt_m, course_deg, speed_mps FROM fixes
+                 WHERE flight_id = ? AND source = ? AND time_ms >= ? AND time_ms <= ? AND id <= ?
+                 ORDER BY time_ms, id",
+                flight_id,
+                source,
+                from,
+                to,
+                last_id
+            )
+            .fetch_all(&self.readers)
+            .await?);
+        }
         // Row k (from 0) of n is kept when k·(m−1)/(n−1) reaches a new whole number: exactly
         // m rows, evenly spaced, the first and the last among them. One point is the last.
         let (m, span) = match max_points {
-            m if m >= n => (n.max(1), n.max(1)),
             1 => (1, 1),
             m => (m - 1, n - 1),
         };
-        let skip_to_last = i64::from(max_points == 1 && n > 1) * (n - 1);
+        let skip_to_last = i64::from(max_points == 1) * (n - 1);
         Ok(sqlx::query_as!(
             Fix,
             r#"SELECT time_ms AS "time_ms!", lat_deg AS "lat_deg!", lon_deg AS "lon_deg!",
@@ -257,13 +310,14 @@ impl Store {
                FROM (SELECT time_ms, lat_deg, lon_deg, alt_m, course_deg, speed_mps,
                             ROW_NUMBER() OVER (ORDER BY time_ms, id) - 1 AS k
                      FROM fixes
-                     WHERE flight_id = ? AND source = ? AND time_ms >= ? AND time_ms <= ?)
+                     WHERE flight_id = ? AND source = ? AND time_ms >= ? AND time_ms <= ? AND id <= ?)
                WHERE k >= ? AND (k * ?) % ? < ?
                ORDER BY k"#,
             flight_id,
             source,
             from,
             to,
+            last_id,
             skip_to_last,
             m,
             span,
@@ -274,43 +328,61 @@ impl Store {
     }
 
     /// The fixes of one flight from one source in time order, read in chunks of `chunk` as
-    /// the receiver takes them: an export of any size holds one chunk in memory.
+    /// the receiver takes them: an export of any size holds one chunk in memory. Each chunk
+    /// is its own short query (after the last row of the one before) on the export
+    /// connection, so a slow download holds it only while its chunk is read.
     pub fn track_chunks(
         &self,
         flight_id: i64,
         source: Source,
         chunk: usize,
     ) -> tokio::sync::mpsc::Receiver<anyhow::Result<Vec<Fix>>> {
-        let (tx, rx) = tokio::sync::mpsc::channel(2);
-        let readers = self.readers.clone();
+        let (tx, rx) = tokio::sync::mpsc::channel(1);
+        let store = self.clone();
         tokio::spawn(async move {
-            let (source, from, to) = (source.as_str(), i64::MIN, i64::MAX);
-            let mut rows = sqlx::query_as!(
-                Fix,
-                "SELECT time_ms, lat_deg, lon_deg, alt_m, course_deg, speed_mps FROM fixes
-                 WHERE flight_id = ? AND source = ? AND time_ms >= ? AND time_ms <= ? ORDER BY time_ms, id",
-                flight_id,
-                source,
-                from,
-                to
-            )
-            .fetch(&readers);
-            let mut buf = Vec::with_capacity(chunk);
-            while let Some(row) = rows.next().await {
-                match row {
-                    Ok(fix) => buf.push(fix),
+            let source = source.as_str();
+            let limit = i64::try_from(chunk.max(1)).unwrap_or(i64::MAX);
+            // Where the last chunk ended: (time_ms, id) of its last row.
+            let (mut after_ms, mut after_id) = (i64::MIN, i64::MIN);
+            loop {
+                let rows = sqlx::query!(
+                    r#"SELECT id AS "id!", time_ms, lat_deg, lon_deg, alt_m, course_deg, speed_mps FROM fixes
+                       WHERE flight_id = ? AND source = ? AND time_ms >= ? AND (time_ms > ? OR id > ?)
+                       ORDER BY time_ms, id LIMIT ?"#,
+                    flight_id,
+                    source,
+                    after_ms,
+                    after_ms,
+                    after_id,
+                    limit
+                )
+                .fetch_all(&store.exports)
+                .await;
+                let rows = match rows {
+                    Ok(rows) => rows,
                     Err(e) => {
                         let _ = tx.send(Err(e.into())).await;
                         return;
                     }
-                }
-                if buf.len() >= chunk && tx.send(Ok(std::mem::take(&mut buf))).await.is_err() {
-                    // The reader went away (the download was cancelled).
+                };
+                let Some(last) = rows.last() else { return };
+                (after_ms, after_id) = (last.time_ms, last.id);
+                let full = rows.len() as i64 == limit;
+                let fixes = rows
+                    .into_iter()
+                    .map(|r| Fix {
+                        time_ms: r.time_ms,
+                        lat_deg: r.lat_deg,
+                        lon_deg: r.lon_deg,
+                        alt_m: r.alt_m,
+                        course_deg: r.course_deg,
+                        speed_mps: r.speed_mps,
+                    })
+                    .collect();
+                // A failed send: the reader went away (the download was cancelled).
+                if tx.send(Ok(fixes)).await.is_err() || !full {
                     return;
                 }
-            }
-            if !buf.is_empty() {
-                let _ = tx.send(Ok(buf)).await;
             }
         });
         rx

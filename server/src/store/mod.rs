@@ -20,7 +20,7 @@ use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, S
 use sqlx::{ConnectOptions, SqliteConnection, SqlitePool};
 
 pub use backup::{backup, BackupSummary};
-pub use flights::{FlightPatch, NewFlight, TrackQuery};
+pub use flights::{FlightPatch, NewFlight, TrackQuery, TrackVersion};
 pub use ingest::Stored;
 pub use inspect::{inspect, StoreReport};
 pub use tiles::MbTiles;
@@ -36,15 +36,28 @@ pub const DB_FILE: &str = "homeward.sqlite";
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
 
 /// Read connections: concurrent track reads and exports share these, never the writer.
-const READERS: u32 = 4;
+pub const READERS: u32 = 4;
+
+/// Longest wait for a read connection; past it a read fails as [`sqlx::Error::PoolTimedOut`],
+/// which the API answers 503 (try again), not 500.
+pub const READ_WAIT: Duration = Duration::from_secs(10);
+
+/// Rows a reader's SQLite thread may run ahead of the task taking them. sqlx hands each row
+/// across threads; at its default of 50 the hand-offs cost more than the query (a 7,500-fix
+/// track: 24 ms of CPU, 9 ms with room for the whole track). Bounded so that a query read
+/// as a stream holds this many rows at most: exports read in chunks of as many.
+pub const READ_ROW_BUFFER: usize = 2048;
 
 /// The store's connections: one writer that ingest and every other write queue on (SQLite
-/// has one writer at a time anyway), and a pool of readers, so that many readers never make
-/// a link wait for a connection (issue 16 item 4).
+/// has one writer at a time anyway), a pool of readers, so that many readers never make a
+/// link wait for a connection (issue 16 item 4), and one connection for exports, which take
+/// turns on it a chunk at a time, so that downloads (however many, however slow) never hold
+/// a reader.
 #[derive(Clone)]
 pub struct Store {
     writer: SqlitePool,
     readers: SqlitePool,
+    exports: SqlitePool,
 }
 
 /// Options for the SQLite file at `path`, named as a path, not a URL: a `?` or `#` in a
@@ -103,12 +116,22 @@ impl Store {
         check_writable(&writer)
             .await
             .with_context(|| format!("the flight store {} cannot be written", path.display()))?;
-        let readers = SqlitePoolOptions::new()
-            .max_connections(READERS)
-            .connect_with(options.create_if_missing(false).read_only(true))
-            .await
-            .with_context(|| format!("cannot open flight store {} for reading", path.display()))?;
-        Ok(Self { writer, readers })
+        let read = options
+            .create_if_missing(false)
+            .read_only(true)
+            .row_buffer_size(READ_ROW_BUFFER);
+        let readers = |n| {
+            SqlitePoolOptions::new()
+                .max_connections(n)
+                .acquire_timeout(READ_WAIT)
+                .connect_with(read.clone())
+        };
+        let cannot_read = || format!("cannot open flight store {} for reading", path.display());
+        Ok(Self {
+            writer,
+            readers: readers(READERS).await.with_context(cannot_read)?,
+            exports: readers(1).await.with_context(cannot_read)?,
+        })
     }
 }
 
