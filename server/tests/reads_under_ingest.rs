@@ -56,7 +56,8 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
                 let hhmmss = format!("{:02}{:02}{:02}", i / 3600, i / 60 % 60, i % 60);
                 let e = support::epoch(&hhmmss, 39.6 + i as f64 * 1e-4, -104.0, 1600.0);
                 sent.lock().unwrap().push(Instant::now());
-                pty.write_all(e.as_bytes()).expect("write to the tracker PTY");
+                pty.write_all(e.as_bytes())
+                    .expect("write to the tracker PTY");
                 i += 1;
                 std::thread::sleep(EPOCH_PERIOD);
             }
@@ -67,7 +68,9 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
     let console = {
         let arrived = arrived.clone();
         tokio::spawn(async move {
-            while let Ok(Some(Ok(msg))) = tokio::time::timeout(Duration::from_secs(10), ws.next()).await {
+            while let Ok(Some(Ok(msg))) =
+                tokio::time::timeout(Duration::from_secs(10), ws.next()).await
+            {
                 let Ok(text) = msg.into_text() else { continue };
                 if let Ok(LiveMessage::Fix {
                     source: Source::Tracker,
@@ -124,7 +127,10 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
 
     let failed = errors.len();
     errors.dedup();
-    assert!(errors.is_empty(), "{failed} of {READERS} reads failed: {errors:?}");
+    assert!(
+        errors.is_empty(),
+        "{failed} of {READERS} reads failed: {errors:?}"
+    );
     let track: Track = serde_json::from_slice(&bodies[0]).expect("a track");
     assert_eq!(track.flight_id, imported);
     assert_eq!(track.fixes.len(), fixes, "the whole track");
@@ -132,7 +138,10 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
         track.fixes.windows(2).all(|w| w[0].time_ms <= w[1].time_ms),
         "in time order"
     );
-    assert!(bodies.iter().all(|b| *b == bodies[0]), "every read the same track");
+    assert!(
+        bodies.iter().all(|b| *b == bodies[0]),
+        "every read the same track"
+    );
     assert!(
         read_time < MAX_READ_TIME,
         "{READERS} reads took {read_time:?}"
@@ -142,10 +151,9 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
     let arrived = arrived.lock().unwrap().clone();
     let mut delays = Vec::new();
     for i in first_during..last_during {
-        let at = arrived
-            .iter()
-            .find(|(j, _)| *j == i)
-            .unwrap_or_else(|| panic!("the fix of epoch {i}, sent during the reads, never reached the console"));
+        let at = arrived.iter().find(|(j, _)| *j == i).unwrap_or_else(|| {
+            panic!("the fix of epoch {i}, sent during the reads, never reached the console")
+        });
         delays.push(at.1 - sent[i]);
     }
     delays.sort();
@@ -156,5 +164,8 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
         delays.len(),
         delays[delays.len() / 2]
     );
-    assert!(max < MAX_FIX_DELAY, "a live fix took {max:?} to reach the console during the reads");
+    assert!(
+        max < MAX_FIX_DELAY,
+        "a live fix took {max:?} to reach the console during the reads"
+    );
 }

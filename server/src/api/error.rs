@@ -64,8 +64,7 @@ impl From<anyhow::Error> for ApiError {
             tracing::warn!("a read found no free store connection in time");
             return Self {
                 status: StatusCode::SERVICE_UNAVAILABLE,
-                message: "the flight store is busy with other reads; try again in a second"
-                    .into(),
+                message: "the flight store is busy with other reads; try again in a second".into(),
             };
         }
         tracing::error!(error = format!("{e:#}"), "request failed");

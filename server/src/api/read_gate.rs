@@ -110,7 +110,10 @@ mod tests {
         tokio::time::sleep(Duration::from_millis(20)).await;
         let start = std::time::Instant::now();
         assert_eq!(gate.enter().await.unwrap_err(), Refused::QueueFull(1));
-        assert!(start.elapsed() < Duration::from_millis(50), "refused at once");
+        assert!(
+            start.elapsed() < Duration::from_millis(50),
+            "refused at once"
+        );
         drop(a);
         assert_eq!(waiter.await.unwrap(), Ok(()));
         // Nobody gives a turn back: the waiter is refused after the wait, and the queue

@@ -52,7 +52,12 @@ impl TrackCache {
         cell.get_or_try_init(build).await.cloned()
     }
 
-    fn cell(&self, flight_id: i64, query: &TrackQuery, version: TrackVersion) -> Arc<OnceCell<Bytes>> {
+    fn cell(
+        &self,
+        flight_id: i64,
+        query: &TrackQuery,
+        version: TrackVersion,
+    ) -> Arc<OnceCell<Bytes>> {
         let mut inner = self.0.lock().unwrap_or_else(|p| p.into_inner());
         inner.tick += 1;
         let tick = inner.tick;
@@ -130,7 +135,9 @@ mod tests {
             ..TrackQuery::default()
         };
         let b = cache
-            .body(1, &thin, v(11, 12), || async { Ok::<_, ()>(Bytes::from_static(b"five")) })
+            .body(1, &thin, v(11, 12), || async {
+                Ok::<_, ()>(Bytes::from_static(b"five"))
+            })
             .await
             .unwrap();
         assert_eq!(b, "five");
@@ -143,7 +150,9 @@ mod tests {
         let failed = cache.body(1, &q, v(1, 1), || async { Err("store") }).await;
         assert_eq!(failed, Err("store"));
         let ok = cache
-            .body(1, &q, v(1, 1), || async { Ok::<_, &str>(Bytes::from_static(b"ok")) })
+            .body(1, &q, v(1, 1), || async {
+                Ok::<_, &str>(Bytes::from_static(b"ok"))
+            })
             .await;
         assert_eq!(ok, Ok(Bytes::from_static(b"ok")));
     }
