@@ -150,11 +150,11 @@ async fn five_hundred_concurrent_track_reads_while_a_tracker_ingests() {
     let sent = sent.lock().unwrap().clone();
     let arrived = arrived.lock().unwrap().clone();
     let mut delays = Vec::new();
-    for i in first_during..last_during {
+    for (i, sent_at) in sent.iter().enumerate().take(last_during).skip(first_during) {
         let at = arrived.iter().find(|(j, _)| *j == i).unwrap_or_else(|| {
             panic!("the fix of epoch {i}, sent during the reads, never reached the console")
         });
-        delays.push(at.1 - sent[i]);
+        delays.push(at.1 - *sent_at);
     }
     delays.sort();
     let max = *delays.last().expect("fixes were sent during the reads");
