@@ -276,7 +276,7 @@ fn brightness(css: &serde_json::Value) -> f64 {
     let s = css.as_str().unwrap_or_default();
     let v: Vec<f64> = s
         .trim_start_matches(|c: char| !c.is_ascii_digit())
-        .split(|c: char| c == ',' || c == ')')
+        .split([',', ')'])
         .filter_map(|p| p.trim().parse().ok())
         .take(3)
         .collect();
