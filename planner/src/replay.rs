@@ -10,7 +10,9 @@ use crate::geo::{ground_distance_m, GeoPoint};
 use crate::predict::descent_fit::{fit_descent_law, DescentFit, DescentPrior};
 use crate::predict::{predict, PredictError, Stage, State, Trajectory};
 use crate::track::{highest_index, Fix, Track};
-use crate::wind::ascent::{launch_alt_m, measured_ascent_winds, MeasuredOverForecast};
+use crate::wind::ascent::{
+    launch_alt_m, measured_ascent_winds, measured_descent_winds, MeasuredOverForecast,
+};
 use crate::wind::WindField;
 
 /// Altitude bin of ascent-measured winds, m.
@@ -134,7 +136,8 @@ fn state(f: &Fix) -> State {
 }
 
 /// The winds a prediction from `known` flies in: measured on the ascent up to the highest
-/// fix, blended with `forecast` (see [`MeasuredOverForecast`]).
+/// fix, blended with `forecast` (see [`MeasuredOverForecast`]), and corrected below the
+/// descent so far by how its measured winds differed from those.
 pub fn known_winds<'a>(
     known: &[Fix],
     forecast: Option<&'a dyn WindField>,
@@ -148,6 +151,7 @@ pub fn known_winds<'a>(
         ),
         forecast,
     )
+    .corrected_by_descent(&measured_descent_winds(known, WIND_BIN_M, WIND_MIN_SPAN_S))
 }
 
 /// Predicts where a descending payload lands from the fixes known so far (launch to now):

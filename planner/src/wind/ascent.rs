@@ -64,7 +64,22 @@ pub fn measured_ascent_winds(fixes: &[Fix], bin_m: f64, min_span_s: f64) -> Vec<
     let Some(top) = highest_index(fixes) else {
         return Vec::new();
     };
-    let ascent = &fixes[launch_index(fixes)..=top];
+    bin_winds(&fixes[launch_index(fixes)..=top], bin_m, min_span_s)
+}
+
+/// The winds of the descent so far (the fixes after the highest one), binned as
+/// [`measured_ascent_winds`] bins the ascent, highest bin first. A payload under a
+/// parachute drifts with the air as a balloon does; the fast fall just after burst crosses
+/// its bins too quickly to be kept.
+pub fn measured_descent_winds(fixes: &[Fix], bin_m: f64, min_span_s: f64) -> Vec<MeasuredWind> {
+    let Some(top) = highest_index(fixes) else {
+        return Vec::new();
+    };
+    bin_winds(&fixes[top..], bin_m, min_span_s)
+}
+
+/// One wind per run of consecutive fixes in the same `bin_m` altitude bin.
+fn bin_winds(ascent: &[Fix], bin_m: f64, min_span_s: f64) -> Vec<MeasuredWind> {
     let mut levels = Vec::new();
     let mut i = 0;
     while i < ascent.len() {
@@ -127,7 +142,18 @@ pub struct MeasuredOverForecast<'a> {
     /// The measurements by altitude, for their time and place.
     levels: Vec<MeasuredWind>,
     forecast: Option<&'a dyn WindField>,
+    /// What the descent has shown so far ([`MeasuredOverForecast::corrected_by_descent`]):
+    /// below this altitude (m), the winds it measured minus these ones, fading with depth.
+    descent_correction: Option<(f64, Wind)>,
 }
+
+/// Depth over which a wind difference measured at one level carries to the levels below
+/// it, m: the vertical correlation length of forecast wind errors (the same 1.5 km the
+/// simulator draws its forecast-error profiles with, `sim::scenario::SimUncertainty`).
+pub const WIND_ERROR_CORRELATION_M: f64 = 1500.0;
+
+/// The descent's last this many metres of measured winds set the correction.
+pub const DESCENT_CORRECTION_SPAN_M: f64 = 1000.0;
 
 impl<'a> MeasuredOverForecast<'a> {
     pub fn new(mut levels: Vec<MeasuredWind>, forecast: Option<&'a dyn WindField>) -> Self {
@@ -138,7 +164,38 @@ impl<'a> MeasuredOverForecast<'a> {
             profile,
             levels,
             forecast,
+            descent_correction: None,
         }
+    }
+
+    /// These winds corrected by what the descent measured so far (`descent`, highest bin
+    /// first, see [`measured_descent_winds`]): the mean difference between the descent's
+    /// winds and these over its last [`DESCENT_CORRECTION_SPAN_M`] is added below the lowest
+    /// of them, fading as `exp(−depth / WIND_ERROR_CORRELATION_M)`: the levels still ahead
+    /// are likeliest to be off the way the levels just passed were.
+    pub fn corrected_by_descent(mut self, descent: &[MeasuredWind]) -> Self {
+        let Some(lowest) = descent.iter().map(|m| m.alt_m).reduce(f64::min) else {
+            return self;
+        };
+        let recent: Vec<&MeasuredWind> = descent
+            .iter()
+            .filter(|m| m.alt_m <= lowest + DESCENT_CORRECTION_SPAN_M)
+            .collect();
+        let n = recent.len() as f64;
+        let (mut de, mut dn) = (0.0, 0.0);
+        for m in &recent {
+            let w = self.wind_at(m.t_s, m.lat_deg, m.lon_deg, m.alt_m);
+            de += (m.wind.east_mps - w.east_mps) / n;
+            dn += (m.wind.north_mps - w.north_mps) / n;
+        }
+        self.descent_correction = Some((
+            lowest,
+            Wind {
+                east_mps: de,
+                north_mps: dn,
+            },
+        ));
+        self
     }
 
     pub fn len(&self) -> usize {
@@ -168,8 +225,9 @@ impl<'a> MeasuredOverForecast<'a> {
     }
 }
 
-impl WindField for MeasuredOverForecast<'_> {
-    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+impl MeasuredOverForecast<'_> {
+    /// The blend, before any descent correction.
+    fn blended(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
         let Some(f) = self.forecast else {
             return self.profile.at_alt(alt_m);
         };
@@ -180,6 +238,22 @@ impl WindField for MeasuredOverForecast<'_> {
                 fw.lerp(self.profile.at_alt(alt_m), w)
             }
             _ => fw,
+        }
+    }
+}
+
+impl WindField for MeasuredOverForecast<'_> {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        let w = self.blended(t_s, lat_deg, lon_deg, alt_m);
+        match self.descent_correction {
+            Some((below_m, d)) if alt_m < below_m => {
+                let k = (-(below_m - alt_m) / WIND_ERROR_CORRELATION_M).exp();
+                Wind {
+                    east_mps: w.east_mps + k * d.east_mps,
+                    north_mps: w.north_mps + k * d.north_mps,
+                }
+            }
+            _ => w,
         }
     }
 }
@@ -220,6 +294,48 @@ mod tests {
         let w = p.at_alt(2500.0);
         // Toward 101.3° means from 281.3°.
         assert!((w.direction_from_deg() - (270.0 + 2f64.atan2(10.0).to_degrees())).abs() < 0.2);
+    }
+
+    #[test]
+    fn the_descent_corrects_the_levels_below_it_by_what_it_found_above() {
+        let mut t = drifting_track();
+        let top = *t.last().unwrap();
+        let frame = LocalFrame::new(top.lat_deg, top.lon_deg);
+        // Down at 5 m/s from 4.5 km to 3 km, drifting 14 m/s east: 4 m/s more than the
+        // ascent found at those levels.
+        for s in 1..=300 {
+            let (lat, lon) = frame.to_geo(Ne {
+                north_m: 0.0,
+                east_m: 14.0 * s as f64,
+            });
+            t.push(Fix {
+                t_s: top.t_s + s as f64,
+                lat_deg: lat,
+                lon_deg: lon,
+                alt_m: top.alt_m - 5.0 * s as f64,
+            });
+        }
+        let descent = measured_descent_winds(&t, 250.0, 10.0);
+        assert!(descent.len() >= 5);
+        assert!(descent
+            .iter()
+            .all(|m| (m.wind.east_mps - 14.0).abs() < 0.05));
+        let ascent = measured_ascent_winds(&t, 250.0, 10.0);
+        let w = MeasuredOverForecast::new(ascent, None).corrected_by_descent(&descent);
+        let lowest = descent
+            .iter()
+            .map(|m| m.alt_m)
+            .fold(f64::INFINITY, f64::min);
+        let east = |alt: f64| w.wind_at(top.t_s, top.lat_deg, top.lon_deg, alt).east_mps;
+        // Just below the descent: the 4 m/s difference; it fades with depth; above, unchanged.
+        assert!(
+            (east(lowest - 1.0) - 14.0).abs() < 0.05,
+            "{}",
+            east(lowest - 1.0)
+        );
+        let deep = lowest - WIND_ERROR_CORRELATION_M;
+        assert!((east(deep) - (10.0 + 4.0 / std::f64::consts::E)).abs() < 0.05);
+        assert!((east(lowest + 100.0) - 10.0).abs() < 0.05);
     }
 
     #[test]
