@@ -51,7 +51,7 @@ impl Signer {
     }
 
     /// The next timestamp: 10 µs units since 2015, and always above the previous one.
-    fn next_timestamp(&self) -> u64 {
+    pub fn next_timestamp(&self) -> u64 {
         let now = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_micros() as u64 / 10)

@@ -5,6 +5,7 @@ pub mod backup_cmd;
 pub mod import_cmd;
 pub mod planner_cmds;
 pub mod sim_cmds;
+pub mod vehicle_cmd;
 pub mod wind_cmd;
 pub mod window_cmd;
 
@@ -25,6 +26,9 @@ pub enum ToolCommand {
     Window(window_cmd::WindowArgs),
     /// Copy the flight store to a new file, consistently, while the server keeps running.
     Backup(backup_cmd::BackupArgs),
+    /// The autopilot at the bench: `homeward vehicle setup-signing` sets its signing key.
+    #[command(subcommand)]
+    Vehicle(vehicle_cmd::VehicleCommand),
 }
 
 pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
@@ -35,5 +39,6 @@ pub fn run(cmd: ToolCommand) -> anyhow::Result<()> {
         ToolCommand::Backup(a) => backup_cmd::run(a),
         ToolCommand::Window(a) => window_cmd::run(a),
         ToolCommand::Wind(c) => wind_cmd::run(c),
+        ToolCommand::Vehicle(c) => vehicle_cmd::run(c),
     }
 }

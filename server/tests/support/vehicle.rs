@@ -35,7 +35,17 @@ impl Dice {
 }
 
 impl LossyVehicle {
+    /// A vehicle holding `SIGNING_KEY`.
     pub fn start(drop_share: f64, seed: u64) -> LossyVehicle {
+        Self::start_with(
+            VirtualVehicle::with_key(&super::SIGNING_KEY),
+            drop_share,
+            seed,
+        )
+    }
+
+    /// `vehicle` on the far end of the link.
+    pub fn start_with(vehicle: VirtualVehicle, drop_share: f64, seed: u64) -> LossyVehicle {
         let pty = open_pty().expect("openpty");
         let path = pty.slave_path.to_string_lossy().into_owned();
         // Non-blocking reads so one loop serves both directions.
@@ -44,7 +54,7 @@ impl LossyVehicle {
             FcntlArg::F_SETFL(OFlag::O_NONBLOCK | OFlag::O_RDWR),
         )
         .expect("O_NONBLOCK");
-        let vehicle = Arc::new(Mutex::new(VirtualVehicle::with_key(&super::SIGNING_KEY)));
+        let vehicle = Arc::new(Mutex::new(vehicle));
         let (dropped, passed) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicU64::new(0)));
         let stop = Arc::new(AtomicBool::new(false));
         let gps = Arc::new(Mutex::new(Vec::new()));
