@@ -2,6 +2,8 @@
 //!
 //! `guidance::Guidance::step` is the steering law; `params` holds every tunable.
 #![no_std]
+// `lpm` (reading constants kept in flash, `mavlink::sha256`) is inline assembly.
+#![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
 
 pub mod air;
 pub mod autopilot;

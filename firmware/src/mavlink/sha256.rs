@@ -3,7 +3,11 @@
 //! and we need a compression that can stop after any round, so that a signature check is
 //! spread over main-loop turns and never delays a guidance step.
 
-const K: [u32; 64] = [
+/// The round constants. On the AVR they stay in flash (`.progmem.data`, read with `lpm` by
+/// [`k`]): as an ordinary constant the start-up code would copy all 256 bytes into the 4 KiB
+/// of SRAM.
+#[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
+static K: [u32; 64] = [
     0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
     0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
     0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
@@ -13,6 +17,39 @@ const K: [u32; 64] = [
     0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
     0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2,
 ];
+
+/// Round constant `t` (< 64).
+#[inline(always)]
+fn k(t: usize) -> u32 {
+    #[cfg(target_arch = "avr")]
+    {
+        // Flash byte address of K[t]: the linker puts .progmem first in flash, below 64 KiB,
+        // so a 16-bit Z and plain `lpm` reach it on both chips (no RAMPZ / `elpm`).
+        let addr = (core::ptr::addr_of!(K) as usize + 4 * (t % 64)) as u16;
+        let (b0, b1, b2, b3): (u8, u8, u8, u8);
+        // SAFETY: reads four bytes of program memory inside K (t % 64 keeps them in it);
+        // writes nothing but the four outputs and Z, declared as clobbered.
+        unsafe {
+            core::arch::asm!(
+                "lpm {0}, Z+",
+                "lpm {1}, Z+",
+                "lpm {2}, Z+",
+                "lpm {3}, Z+",
+                out(reg) b0,
+                out(reg) b1,
+                out(reg) b2,
+                out(reg) b3,
+                inout("Z") addr => _,
+                options(pure, readonly, nostack, preserves_flags),
+            );
+        }
+        u32::from_le_bytes([b0, b1, b2, b3])
+    }
+    #[cfg(not(target_arch = "avr"))]
+    {
+        K[t]
+    }
+}
 
 const H0: [u32; 8] = [
     0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19,
@@ -114,7 +151,7 @@ impl Sha256 {
             let t1 = h
                 .wrapping_add(s1)
                 .wrapping_add(ch)
-                .wrapping_add(K[t])
+                .wrapping_add(k(t))
                 .wrapping_add(wt);
             let s0 = a.rotate_right(2) ^ a.rotate_right(13) ^ a.rotate_right(22);
             let maj = (a & b) ^ (a & c) ^ (b & c);
