@@ -33,6 +33,81 @@ pub struct MavlinkDecoder {
     wind: Option<(f64, f64)>,
     /// Positions that gave no fix because a value cannot be true, by reason.
     rejected: Reasons,
+    repeats: Repeats,
+}
+
+/// A vehicle message that comes again within this long of its last stored line is counted,
+/// not stored: a GPS at the edge of coverage sends "GPS STALE"/"GPS OK" every few seconds for
+/// hours (7,188 of each in one flight), which buried everything else in the message log.
+pub const REPEAT_WINDOW_MS: i64 = 20_000;
+
+/// STATUSTEXT lines seen recently, for collapsing repeats into one summary line per window.
+#[derive(Debug, Default)]
+struct Repeats(Vec<Repeat>);
+
+#[derive(Debug)]
+struct Repeat {
+    text: String,
+    /// When its last line was stored (the message itself or a summary).
+    stored_ms: i64,
+    /// Occurrences since, not stored.
+    more: u32,
+    /// The latest of them.
+    last_ms: i64,
+}
+
+impl Repeats {
+    /// The line to store for `text` arriving at `now_ms`, if any.
+    fn admit(&mut self, text: String, now_ms: i64) -> Option<String> {
+        match self.0.iter_mut().find(|r| r.text == text) {
+            Some(r) if now_ms - r.stored_ms < REPEAT_WINDOW_MS => {
+                r.more += 1;
+                r.last_ms = now_ms;
+                None
+            }
+            Some(r) => {
+                r.stored_ms = now_ms;
+                Some(text)
+            }
+            None => {
+                self.0.push(Repeat {
+                    text: text.clone(),
+                    stored_ms: now_ms,
+                    more: 0,
+                    last_ms: now_ms,
+                });
+                Some(text)
+            }
+        }
+    }
+
+    /// Summaries of the windows closed by `now_ms` ("GPS OK (12 more in 20 s)"), in the order
+    /// of their last occurrence, so that the log ends on the latest state; forgets the rest.
+    fn closed(&mut self, now_ms: i64) -> Vec<String> {
+        let mut due: Vec<&mut Repeat> = self
+            .0
+            .iter_mut()
+            .filter(|r| r.more > 0 && now_ms - r.stored_ms >= REPEAT_WINDOW_MS)
+            .collect();
+        due.sort_by_key(|r| r.last_ms);
+        let lines = due
+            .into_iter()
+            .map(|r| {
+                let line = format!(
+                    "{} ({} more in {} s)",
+                    r.text,
+                    r.more,
+                    (r.last_ms - r.stored_ms + 999) / 1000
+                );
+                r.more = 0;
+                r.stored_ms = now_ms;
+                line
+            })
+            .collect();
+        self.0
+            .retain(|r| r.more > 0 || now_ms - r.stored_ms < REPEAT_WINDOW_MS);
+        lines
+    }
 }
 
 impl MavlinkDecoder {
@@ -72,6 +147,12 @@ impl MavlinkDecoder {
     }
 
     fn observe(&mut self, frame: &RxFrame, received_at_ms: i64, out: &mut Vec<Observation>) {
+        for message in self.repeats.closed(received_at_ms) {
+            out.push(Observation::Event {
+                kind: "vehicle".into(),
+                message,
+            });
+        }
         if let Some(hb) = frame.decode::<Heartbeat>() {
             // custom_mode: the phase in bits 0–7, the terminal stage in bits 8–15.
             let phase = Phase::from_u8((hb.custom_mode & 0xFF) as u8);
@@ -128,10 +209,13 @@ impl MavlinkDecoder {
             self.wind = (east.hypot(north) < 150.0).then_some((east, north));
         } else if let Some(t) = frame.decode::<StatusText>() {
             let end = t.text.iter().position(|&c| c == 0).unwrap_or(t.text.len());
-            out.push(Observation::Event {
-                kind: "vehicle".into(),
-                message: String::from_utf8_lossy(&t.text[..end]).into_owned(),
-            });
+            let text = String::from_utf8_lossy(&t.text[..end]).into_owned();
+            if let Some(message) = self.repeats.admit(text, received_at_ms) {
+                out.push(Observation::Event {
+                    kind: "vehicle".into(),
+                    message,
+                });
+            }
         }
     }
 }
@@ -145,6 +229,48 @@ mod tests {
         let mut buf = [0u8; MAX_FRAME];
         let n = w.write(m, &mut buf);
         buf[..n].to_vec()
+    }
+
+    #[test]
+    fn a_flapping_gps_is_a_line_per_window_each_occurrence_counted_the_latest_last() {
+        let mut w = FrameWriter::new(1, 1);
+        let mut d = MavlinkDecoder::new();
+        let (mut obs, mut frames) = (Vec::new(), Vec::new());
+        let stale = StatusText::from_parts(4, &[b"GPS STALE: holding safe command"]);
+        let ok = StatusText::from_parts(5, &[b"GPS OK"]);
+        // Every 2.5 s for a minute, then a heartbeat after the last window closed.
+        let n = 24;
+        for k in 0..n {
+            let m = if k % 2 == 0 { &stale } else { &ok };
+            d.push(&frame(&mut w, m), k * 2500, &mut obs, &mut frames);
+        }
+        let hb = Heartbeat {
+            mav_type: 28,
+            ..Default::default()
+        };
+        d.push(&frame(&mut w, &hb), 100_000, &mut obs, &mut frames);
+        let lines: Vec<&str> = obs
+            .iter()
+            .filter_map(|o| match o {
+                Observation::Event { kind, message } if kind == "vehicle" => Some(message.as_str()),
+                _ => None,
+            })
+            .collect();
+        let counted: u32 = lines
+            .iter()
+            .map(|l| match l.split_once(" (") {
+                Some((_, more)) => 1 + more.split(' ').next().unwrap().parse::<u32>().unwrap(),
+                None => 1,
+            })
+            .sum();
+        assert!(lines.len() <= 10, "{lines:#?}");
+        // The first line of a burst of repeats is stored too, and then summarised: each
+        // occurrence is in exactly one line (a summary counts its own text once more).
+        let summaries = lines.iter().filter(|l| l.contains(" more in ")).count() as u32;
+        assert_eq!(counted - summaries, n as u32, "{lines:#?}");
+        assert!(lines.last().unwrap().starts_with("GPS OK ("), "{lines:#?}");
+        assert_eq!(lines[0], "GPS STALE: holding safe command");
+        assert_eq!(lines[1], "GPS OK");
     }
 
     #[test]

@@ -53,6 +53,10 @@ const FALL_STEP_S: f64 = 0.02;
 const STEP_S: f64 = 0.1;
 /// The vehicle's main loop runs this often (the AVR loop spins much faster; 50 Hz is plenty).
 const TICK_MS: u32 = 20;
+/// Simulated time the payload keeps reporting from the ground after touching down, s: long
+/// past the firmware's LANDED (LAND_S still) for the team to see it, then the demo is over.
+/// Without an end a forgotten demo grew its landed flight by a fix a second for hours.
+pub const LANDED_TAIL_S: f64 = 600.0;
 
 /// Westerlies with a jet near 11 km, and a light southerly: drift east-north-east.
 #[derive(Debug, Clone, Copy, Default)]
@@ -92,6 +96,8 @@ pub struct DemoFlight {
     next_gps_s: f64,
     next_tick_ms: u32,
     servo_us: u16,
+    /// When the physics touched down, s.
+    landed_at_s: Option<f64>,
 }
 
 /// What one step produced for the outside world.
@@ -133,6 +139,7 @@ impl DemoFlight {
             next_gps_s: 0.0,
             next_tick_ms: 0,
             servo_us: 1500,
+            landed_at_s: None,
         })
     }
 
@@ -150,6 +157,12 @@ impl DemoFlight {
 
     pub fn landed(&self) -> bool {
         matches!(self.physics, Physics::Landed)
+    }
+
+    /// The flight is over: [`LANDED_TAIL_S`] after touching down. Nothing more to step.
+    pub fn ended(&self) -> bool {
+        self.landed_at_s
+            .is_some_and(|t| self.t_s >= t + LANDED_TAIL_S)
     }
 
     pub fn phase(&self) -> Phase {
@@ -175,6 +188,9 @@ impl DemoFlight {
         let mut out = StepOutput::default();
         self.advance_physics();
         self.t_s += STEP_S;
+        if self.landed_at_s.is_none() && self.landed() {
+            self.landed_at_s = Some(self.t_s);
+        }
         let now_ms = (self.t_s * 1000.0) as u32;
         let mut sink = ByteSink::default();
         // The main-loop turns before this instant come first: a turn timed before the fix
@@ -343,9 +359,21 @@ mod tests {
             f.time_s(),
             f.position()
         );
+        // On the ground until the demo ends, and no further.
+        let landed_s = f.time_s();
+        while !f.ended() && f.time_s() < landed_s + 2.0 * LANDED_TAIL_S {
+            f.step(1_700_000_000_000);
+        }
+        assert!(f.ended(), "the demo ends after landing");
+        assert!(
+            f.time_s() - landed_s <= LANDED_TAIL_S + 60.0,
+            "{}",
+            f.time_s()
+        );
+        assert_eq!(f.phase(), Phase::Landed);
         assert_eq!(
             f.vehicle.ap.stale_events, 0,
-            "the vehicle's GPS never went stale"
+            "the vehicle's GPS never went stale, in the air or on the ground"
         );
         // Released by the cut-down relay at its altitude, not by the balloon bursting.
         assert!(

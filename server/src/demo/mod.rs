@@ -19,7 +19,9 @@ use crate::decode::nmea::with_checksum;
 mod flight;
 mod plan;
 
-pub use flight::{DemoFlight, DemoWind, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_S};
+pub use flight::{
+    DemoFlight, DemoWind, LANDED_TAIL_S, LAUNCH_ALT_M, LAUNCH_LAT_DEG, LAUNCH_LON_DEG, PAD_S,
+};
 pub use plan::{
     demo_plan, demo_scenario, forecast_offer, plan_offer, run as upload_plan, TrueWind,
 };
@@ -132,7 +134,8 @@ pub fn start(speed: f64, pad_s: f64, key: &[u8; 32]) -> anyhow::Result<DemoLinks
                 let now = std::time::Instant::now();
                 due_s += now.duration_since(last).as_secs_f64() * flight.speed(speed);
                 last = now;
-                while flight.time_s() < due_s {
+                // After the landing's tail the demo is over: the links stay open, silent.
+                while flight.time_s() < due_s && !flight.ended() {
                     let out = flight.step(epoch_ms);
                     if let Some(nmea) = out.nmea {
                         let _ = gps_out.write_all(nmea.as_bytes());

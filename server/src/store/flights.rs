@@ -61,7 +61,8 @@ fn track_range(q: &TrackQuery) -> (&str, i64, i64) {
 
 impl Store {
     /// The flight that new data belongs to: the most recent one if it received data within
-    /// [`RESUME_WINDOW_MS`] (a restart mid-flight), otherwise a new one.
+    /// [`RESUME_WINDOW_MS`] (a restart mid-flight) and has not landed, otherwise a new one.
+    /// A landed flight is over: a restart on the ground (or a new demo) starts the next.
     pub async fn resume_or_create_flight(&self, now_ms: i64) -> anyhow::Result<i64> {
         let last = sqlx::query!(
             r#"SELECT f.id AS "id!", MAX(r.received_at_ms) AS "last_ms: i64", f.created_at_ms AS "created_at_ms!"
@@ -73,7 +74,9 @@ impl Store {
         .await?;
         if let Some(row) = last {
             let last_ms = row.last_ms.unwrap_or(row.created_at_ms);
-            if now_ms - last_ms < RESUME_WINDOW_MS {
+            if now_ms - last_ms < RESUME_WINDOW_MS
+                && !self.flight_landings().await?.contains_key(&row.id)
+            {
                 return Ok(row.id);
             }
         }
