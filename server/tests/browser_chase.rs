@@ -1,7 +1,8 @@
 //! The console as a chase team uses it (issue 14), in headless Chromium at desktop and
 //! phone sizes: planning fields keep what is typed while live fixes arrive, the map
 //! follows the payload, the payload's position, the predicted times and the chase car's
-//! distance and ETA, alerts, the phone layout and the night theme, the offline base map.
+//! distance and ETA, alerts (a target out of reach too), the phone layout and the night
+//! theme, the offline base map.
 //! Screenshots go to target/screenshots/. The tests take turns (one browser at a time).
 
 mod support;
@@ -657,4 +658,71 @@ async fn a_night_chase_on_a_phone_follows_the_payload_with_distances_and_alerts(
         shot.display()
     );
     c.browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_target_out_of_reach_of_the_descent_raises_an_alert_with_the_best_landing_left() {
+    let _turn = TURN.lock().await;
+    let dir = tempfile::tempdir().unwrap();
+    let mut tracker = FakeSerial::new();
+    let vehicle = support::vehicle::LossyVehicle::start(0.0, 3);
+    let server = Server::start(
+        dir.path(),
+        &["--tracker", &tracker.path, "--autopilot", &vehicle.path],
+    );
+    let browser = Browser::start_on(Screen::Desktop).await;
+    browser.client.goto(&server.base).await.unwrap();
+    let id = server.wait_for_flight().await;
+    // The uploaded target 60 km west of the launch, into the westerly the payload drifts in.
+    let target = homeward_wire::Waypoint {
+        lat_deg: 39.6,
+        lon_deg: -104.0 - 60.0 / (111.32 * 39.6f64.to_radians().cos()),
+        alt_m: 1600.0,
+    };
+    let body = homeward_wire::MissionRequest {
+        waypoints: vec![homeward_wire::Waypoint {
+            alt_m: 1904.8,
+            ..target
+        }],
+        target: Some(target),
+        params: Vec::new(),
+        release_alt_m: None,
+    };
+    let resp = reqwest::Client::new()
+        .post(server.url(&format!("/api/flights/{id}/mission")))
+        .bearer_auth(server.token())
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    // Up at 5 m/s for 3 minutes, then down at 5 m/s, drifting east at 10 m/s.
+    let mut alt = 1600.0;
+    for i in 0..300u32 {
+        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
+        alt += if i < 180 { 5.0 } else { -5.0 };
+        let t = format!("10{:02}{:02}", i / 60, i % 60);
+        tracker.write(epoch(&t, 39.6, lon, alt).as_bytes());
+    }
+    let alert = wait_for(Duration::from_secs(30), "the unreachable alert", || async {
+        let v = browser
+            .js("const a = document.getElementById('alerts'); \
+                 const b = [...a.querySelectorAll('.alert-unreachable')].map(x => x.textContent); \
+                 return (a.dataset.kinds || '').includes('unreachable') && b.length ? \
+                   { kinds: a.dataset.kinds, beeps: +a.dataset.beeps, banner: b[0] } : null;")
+            .await;
+        (!v.is_null()).then_some(v)
+    })
+    .await;
+    assert!(
+        alert["banner"]
+            .as_str()
+            .unwrap()
+            .contains("best landing left"),
+        "{alert}"
+    );
+    assert!(alert["beeps"].as_u64().unwrap() >= 1, "{alert}");
+    let shot = browser.screenshot("console-unreachable-desktop.png").await;
+    println!("console: {alert}, screenshot {}", shot.display());
+    browser.close().await;
 }
