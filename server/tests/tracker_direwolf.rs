@@ -143,8 +143,20 @@ async fn packets_demodulated_by_real_direwolf_reach_the_store_and_the_live_strea
         live[0]
     );
     assert!((live[0].alt_m.unwrap() - 9017.0 * 0.3048).abs() < 0.01);
+    // Compared in time order: an APRS `HHMMSSh` time is dated within 12 h of its arrival,
+    // so these recorded packets can straddle midnight, and then arrival and time orders
+    // differ (between 02:40 and 03:01 UTC for these).
+    let by_time = |v: &[homeward_wire::Fix]| {
+        let mut v = v.to_vec();
+        v.sort_by_key(|f| f.time_ms);
+        v
+    };
     let stored = track(&server, flight, "W3EAX-10").await;
-    assert_eq!(&stored, live, "what went live is what is stored");
+    assert_eq!(
+        by_time(&stored),
+        by_time(live),
+        "what went live is what is stored"
+    );
     let links: Vec<LinkHealth> = server.get_json("/api/links").await.unwrap();
     let kiss = links.iter().find(|l| l.link == "aprs-kiss").unwrap();
     assert_eq!(kiss.records, packets.len() as u64, "{kiss:?}");
