@@ -7,8 +7,31 @@ use std::time::Duration;
 
 use futures_util::StreamExt;
 use homeward_server::live_planning::LivePlanConfig;
-use homeward_wire::LiveMessage;
+use homeward_wire::{LiveMessage, LivePrediction};
 use support::{epoch, FakeSerial, Server};
+use tokio::net::TcpStream;
+use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
+
+/// The first prediction on the live stream that has a burst point, within `within`.
+async fn first_with_a_burst(
+    ws: &mut WebSocketStream<MaybeTlsStream<TcpStream>>,
+    within: Duration,
+    what: &str,
+) -> LivePrediction {
+    tokio::time::timeout(within, async {
+        loop {
+            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
+            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
+            {
+                if prediction.burst.is_some() {
+                    return prediction;
+                }
+            }
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("{what}"))
+}
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_rising_balloon_gets_a_burst_and_release_now_prediction_live() {
@@ -31,19 +54,12 @@ async fn a_rising_balloon_gets_a_burst_and_release_now_prediction_live() {
             .as_bytes(),
         );
     }
-    let prediction = tokio::time::timeout(Duration::from_secs(20), async {
-        loop {
-            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
-            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
-            {
-                if prediction.burst.is_some() {
-                    return prediction;
-                }
-            }
-        }
-    })
-    .await
-    .expect("a prediction with a burst point");
+    let prediction = first_with_a_burst(
+        &mut ws,
+        Duration::from_secs(20),
+        "a prediction with a burst point",
+    )
+    .await;
     // The burst is where this ascent leads: at the configured burst altitude, reached at the
     // measured 5 m/s climb, carried east by the measured 10 m/s wind all the way up (with no
     // forecast, the top measured wind holds above the last fix).
@@ -191,19 +207,12 @@ async fn a_payload_named_in_lower_case_is_the_primary_live_planning_follows() {
     for p in support::ns95_packets("W3EAX-11", 20) {
         tnc.write(format!("{p}\r\n").as_bytes());
     }
-    let prediction = tokio::time::timeout(Duration::from_secs(30), async {
-        loop {
-            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
-            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
-            {
-                if prediction.burst.is_some() {
-                    return prediction;
-                }
-            }
-        }
-    })
-    .await
-    .expect("a prediction from W3EAX-11's ascent");
+    let prediction = first_with_a_burst(
+        &mut ws,
+        Duration::from_secs(30),
+        "a prediction from W3EAX-11's ascent",
+    )
+    .await;
     // The payload rose from 770 m past 10 km over Pennsylvania: the burst is ahead of it.
     let burst = prediction.burst.unwrap();
     assert!((39.0..41.0).contains(&burst.lat_deg), "{burst:?}");
@@ -255,19 +264,14 @@ async fn a_planned_flight_is_predicted_on_its_own_plans_assumptions() {
     for i in 1..180u32 {
         tracker.write(fix(i).as_bytes());
     }
-    let burst = tokio::time::timeout(Duration::from_secs(30), async {
-        loop {
-            let text = ws.next().await.unwrap().unwrap().into_text().unwrap();
-            if let LiveMessage::Prediction { prediction, .. } = serde_json::from_str(&text).unwrap()
-            {
-                if let Some(b) = prediction.burst {
-                    return b;
-                }
-            }
-        }
-    })
+    let burst = first_with_a_burst(
+        &mut ws,
+        Duration::from_secs(30),
+        "a prediction with a burst point",
+    )
     .await
-    .expect("a prediction with a burst point");
+    .burst
+    .unwrap();
     let alt = burst.alt_m.unwrap();
     assert!(
         (alt - 26_000.0).abs() < 1.0,
