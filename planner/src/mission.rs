@@ -124,8 +124,6 @@ impl Plan {
 
 /// The ascent rate and release altitude, m/s and m: the burst (given, or from the balloon's
 /// physics), or the cut-down below it.
-/// The scenario's ascent rate and release altitude (the burst, or the cut-down when lower),
-/// from balloon physics or as given.
 pub fn ascent_rate_and_burst(s: &Scenario) -> Result<(f64, f64), ScenarioError> {
     let (rate_mps, burst_alt_m) = match (&s.ascent.balloon, s.ascent.rate_mps, s.ascent.burst_alt_m)
     {
