@@ -60,10 +60,21 @@ impl Console {
         let browser = Browser::start().await;
         let t0 = Instant::now();
         browser.client.goto(&server.base).await.unwrap();
-        let first = wait_for(Duration::from_secs(20), "the planned layers", || async {
-            let v = browser.js(COUNTS).await;
-            (v["corridors"].as_u64().unwrap_or(0) > 0).then_some(v)
-        })
+        // The map is drawn in an effect and the summary in the render after it, so one
+        // snapshot may catch the map a plan ahead of the summary: wait for them to agree.
+        let first = wait_for(
+            Duration::from_secs(20),
+            "the planned layers, as many as the plan summary counts",
+            || async {
+                let v = browser.js(COUNTS).await;
+                let drawn = |layer: &str, counted: &str| {
+                    v[layer].as_u64().unwrap_or(0) > 0
+                        && v["summary"][counted].as_str().and_then(|s| s.parse().ok())
+                            == v[layer].as_u64()
+                };
+                (drawn("corridors", "corridors") && drawn("waypoints", "waypoints")).then_some(v)
+            },
+        )
         .await;
         println!(
             "console: plan layers drawn {} ms after navigation, replanned in {} ms in the browser",
@@ -147,24 +158,11 @@ impl Console {
 async fn the_plan_draws_one_burst_two_landing_regions_and_the_counted_corridors() {
     let _turn = TURN.lock().await;
     let (c, first) = Console::open().await;
-    // One burst marker, a nominal and a robust landing region, and as many corridor
-    // polygons on the map as the plan summary counts.
+    // One burst marker and a nominal and a robust landing region (`open` waited for as
+    // many corridor polygons and waypoints on the map as the plan summary counts).
     assert_eq!(first["burst"], 1, "burst markers");
     assert_eq!(first["landing"], 2, "landing regions");
     assert_eq!(first["landing_robust"], 1, "robust landing regions");
-    let corridors: u64 = first["summary"]["corridors"]
-        .as_str()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert_eq!(first["corridors"].as_u64().unwrap(), corridors);
-    let waypoints: u64 = first["summary"]["waypoints"]
-        .as_str()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(waypoints > 0);
-    assert_eq!(first["waypoints"].as_u64().unwrap(), waypoints);
 
     c.click("fit-plan").await;
     tokio::time::sleep(Duration::from_millis(600)).await;
