@@ -18,6 +18,9 @@ pub const DUPLICATE_WINDOW_MS: i64 = 30_000;
 pub const MAX_LINE_BYTES: usize = 1024;
 /// Fixes remembered to recognise a delayed copy of a report already seen.
 const RECENT_FIXES: usize = 256;
+/// A source heard again within this time continues its clock: its next time of day is
+/// placed nearest to its last one (plus the time since), not nearest to the arrival.
+const CLOCK_CONTINUITY_MS: i64 = 30 * 60_000;
 
 /// Packets → observations for one APRS link: filter, duplicates, positions, counts.
 #[derive(Debug, Default)]
@@ -27,6 +30,8 @@ pub struct AprsDecoder {
     recent: VecDeque<(i64, String, Vec<u8>)>,
     /// (source, time, lat, lon) of recent fixes that carried their own time.
     recent_fixes: VecDeque<(String, i64, f64, f64)>,
+    /// (source, arrival, stated time) of each payload's last dated report.
+    clocks: Vec<(String, i64, i64)>,
     pub records: u64,
     pub fixes: u64,
     pub duplicates: u64,
@@ -81,7 +86,19 @@ impl AprsDecoder {
             self.others += 1;
             return Vec::new();
         }
-        match aprs::position(&p, received_at_ms).and_then(|pos| {
+        // A report states only its time of day (or day and time): it is dated nearest to
+        // where this source's clock should be now, so a recorded feed played through a
+        // TNC, or a payload whose clock is off, keeps its own order across midnight.
+        let clock = self
+            .clocks
+            .iter()
+            .find(|(s, arrived, _)| {
+                *s == p.source && (0..=CLOCK_CONTINUITY_MS).contains(&(received_at_ms - arrived))
+            })
+            .map_or(received_at_ms, |(_, arrived, t)| {
+                t + (received_at_ms - arrived)
+            });
+        match aprs::position(&p, clock).and_then(|pos| {
             let source = range::payload_source(&p.source).map_err(AprsError::OutOfRange)?;
             Ok(pos.map(|pos| (source, pos)))
         }) {
@@ -97,6 +114,8 @@ impl AprsDecoder {
                         self.recent_fixes.pop_front();
                     }
                     self.recent_fixes.push_back(key);
+                    self.clocks.retain(|(s, ..)| *s != p.source);
+                    self.clocks.push((p.source.clone(), received_at_ms, t));
                 }
                 self.fixes += 1;
                 vec![Observation::PayloadFix {
@@ -360,6 +379,40 @@ mod tests {
         assert_eq!(out.len(), 2, "both packets are kept raw");
         assert_eq!(fixes(&out), 1);
         assert_eq!(codec.decoder.aprs.duplicates, 1);
+    }
+
+    #[test]
+    fn a_time_of_day_follows_the_sources_clock_across_midnight() {
+        // Recorded 14:33:04 and 14:53:04 reports fed 2 s apart at 02:50 UTC: each alone is
+        // nearest to a different day; the second follows the first.
+        let later = LINE
+            .replace("/143304h", "/145304h")
+            .replace("/012/", "/013/");
+        let mut codec = Tnc2Codec::new(Payloads::only(["W3EAX-11"]));
+        let mut out = Vec::new();
+        let at = 1_604_803_800_000; // 2020-11-08 02:50:00 UTC
+        codec.feed(format!("{LINE}\r\n").as_bytes(), at, &mut out);
+        codec.feed(format!("{later}\r\n").as_bytes(), at + 2_000, &mut out);
+        let times: Vec<i64> = out
+            .iter()
+            .flat_map(|r| &r.observations)
+            .filter_map(|o| match o {
+                Observation::PayloadFix { fix, .. } => Some(fix.time_ms),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(times, [1_604_845_984_000, 1_604_847_184_000]);
+        // An hour later the clock is forgotten: the time is placed nearest to arrival again.
+        let next = LINE.replace("/143304h", "/035004h");
+        codec.feed(format!("{next}\r\n").as_bytes(), at + 3_600_000, &mut out);
+        let last = out
+            .iter()
+            .flat_map(|r| &r.observations)
+            .filter_map(|o| match o {
+                Observation::PayloadFix { fix, .. } => Some(fix.time_ms),
+                _ => None,
+            });
+        assert_eq!(last.last(), Some(at + 3_604_000));
     }
 
     #[test]
