@@ -362,10 +362,7 @@ mod tests {
     const LINE: &str = "W3EAX-11>APLIGA,N3KTX-6*,WIDE2,qAR,W3AD-1:/143304h3942.14N/07719.54WO095/012/A=003680 046TxC  36.70C  906.61hPa  8.18V 07S LiteAPRS_test";
 
     fn fixes(out: &[Ingested]) -> usize {
-        out.iter()
-            .flat_map(|r| &r.observations)
-            .filter(|o| matches!(o, Observation::PayloadFix { .. }))
-            .count()
+        fix_times(out).len()
     }
 
     #[test]
@@ -381,6 +378,16 @@ mod tests {
         assert_eq!(codec.decoder.aprs.duplicates, 1);
     }
 
+    fn fix_times(out: &[Ingested]) -> Vec<i64> {
+        out.iter()
+            .flat_map(|r| &r.observations)
+            .filter_map(|o| match o {
+                Observation::PayloadFix { fix, .. } => Some(fix.time_ms),
+                _ => None,
+            })
+            .collect()
+    }
+
     #[test]
     fn a_time_of_day_follows_the_sources_clock_across_midnight() {
         // Recorded 14:33:04 and 14:53:04 reports fed 2 s apart at 02:50 UTC: each alone is
@@ -393,26 +400,12 @@ mod tests {
         let at = 1_604_803_800_000; // 2020-11-08 02:50:00 UTC
         codec.feed(format!("{LINE}\r\n").as_bytes(), at, &mut out);
         codec.feed(format!("{later}\r\n").as_bytes(), at + 2_000, &mut out);
-        let times: Vec<i64> = out
-            .iter()
-            .flat_map(|r| &r.observations)
-            .filter_map(|o| match o {
-                Observation::PayloadFix { fix, .. } => Some(fix.time_ms),
-                _ => None,
-            })
-            .collect();
+        let times = fix_times(&out);
         assert_eq!(times, [1_604_845_984_000, 1_604_847_184_000]);
         // An hour later the clock is forgotten: the time is placed nearest to arrival again.
         let next = LINE.replace("/143304h", "/035004h");
         codec.feed(format!("{next}\r\n").as_bytes(), at + 3_600_000, &mut out);
-        let last = out
-            .iter()
-            .flat_map(|r| &r.observations)
-            .filter_map(|o| match o {
-                Observation::PayloadFix { fix, .. } => Some(fix.time_ms),
-                _ => None,
-            });
-        assert_eq!(last.last(), Some(at + 3_604_000));
+        assert_eq!(fix_times(&out).last(), Some(&(at + 3_604_000)));
     }
 
     #[test]
