@@ -376,33 +376,31 @@ impl Autopilot {
 
     /// Ground command: cut down. False when the phase does not allow it.
     pub fn command_cutdown(&mut self, now_ms: u32) -> bool {
-        match self.phases.command_cutdown(now_ms) {
-            Some(t) => {
-                self.on_transition(t, now_ms);
-                true
-            }
-            None => false,
-        }
+        let t = self.phases.command_cutdown(now_ms);
+        self.commanded(t, now_ms)
     }
 
     /// Ground command: deploy the parafoil. False when the phase does not allow it.
     pub fn command_deploy(&mut self, now_ms: u32) -> bool {
-        match self.phases.command_deploy(now_ms) {
-            Some(t) => {
-                self.on_transition(t, now_ms);
-                true
-            }
-            None => false,
-        }
+        let t = self.phases.command_deploy(now_ms);
+        self.commanded(t, now_ms)
     }
 
     /// Ground command: start over in PRELAUNCH (e.g. after a bench test left a flight phase
     /// stored). False when already in PRELAUNCH.
     pub fn command_prelaunch(&mut self, now_ms: u32) -> bool {
-        match self.phases.command_prelaunch(now_ms) {
+        let t = self.phases.command_prelaunch(now_ms);
+        if t.is_some() {
+            self.cutdown_until_ms = None;
+            self.deploy_until_ms = None;
+        }
+        self.commanded(t, now_ms)
+    }
+
+    /// Acts on the transition a ground command made, if the phase allowed one.
+    fn commanded(&mut self, t: Option<Transition>, now_ms: u32) -> bool {
+        match t {
             Some(t) => {
-                self.cutdown_until_ms = None;
-                self.deploy_until_ms = None;
                 self.on_transition(t, now_ms);
                 true
             }

@@ -163,8 +163,18 @@ pub trait Wire: Copy {
     fn get(b: &[u8], off: usize) -> Self;
 }
 
+/// The XML type a scalar Rust field type is declared as (`char` fields are `u8` in Rust and
+/// named apart by `__mav_ty!`).
+pub trait XmlTy {
+    const TY: Ty;
+}
+
 macro_rules! wire_scalar {
-    ($($t:ty),*) => {$(
+    ($($t:ty = $ty:ident),*) => {$(
+        impl XmlTy for $t {
+            const TY: Ty = Ty::$ty;
+        }
+
         impl Wire for $t {
             const SIZE: usize = core::mem::size_of::<$t>();
             const ZERO: Self = 0 as $t;
@@ -179,7 +189,16 @@ macro_rules! wire_scalar {
         }
     )*};
 }
-wire_scalar!(u8, i8, u16, i16, u32, i32, u64, f32);
+wire_scalar!(
+    u8 = U8,
+    i8 = I8,
+    u16 = U16,
+    i16 = I16,
+    u32 = U32,
+    i32 = I32,
+    u64 = U64,
+    f32 = F32
+);
 
 impl<T: Wire, const N: usize> Wire for [T; N] {
     const SIZE: usize = T::SIZE * N;
@@ -218,32 +237,11 @@ macro_rules! __mav_rust_ty {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __mav_ty {
-    (u8) => {
-        $crate::mavlink::dialect::Ty::U8
-    };
-    (i8) => {
-        $crate::mavlink::dialect::Ty::I8
-    };
-    (u16) => {
-        $crate::mavlink::dialect::Ty::U16
-    };
-    (i16) => {
-        $crate::mavlink::dialect::Ty::I16
-    };
-    (u32) => {
-        $crate::mavlink::dialect::Ty::U32
-    };
-    (i32) => {
-        $crate::mavlink::dialect::Ty::I32
-    };
-    (u64) => {
-        $crate::mavlink::dialect::Ty::U64
-    };
-    (f32) => {
-        $crate::mavlink::dialect::Ty::F32
-    };
     (char) => {
         $crate::mavlink::dialect::Ty::Char
+    };
+    ($t:ident) => {
+        <$t as $crate::mavlink::dialect::XmlTy>::TY
     };
 }
 
