@@ -1,6 +1,7 @@
 //! The shipped airframes without their comments, for `sim::airframe` to embed: the files
 //! document every value's source at length, the parser needs none of it, and the console
-//! carries the thesis parafoil inside its size-budgeted wasm.
+//! carries the thesis parafoil inside its size-budgeted wasm. Also each as JSON, which
+//! the program reads them from (the wasm then needs no TOML parser).
 
 use std::path::Path;
 
@@ -16,8 +17,12 @@ fn main() {
             .filter(|l| !l.is_empty())
             .map(|l| format!("{l}\n"))
             .collect();
-        let dst = Path::new(&out).join(format!("{name}.toml"));
-        std::fs::write(&dst, bare).unwrap_or_else(|e| panic!("{}: {e}", dst.display()));
+        let table: toml::Table = text.parse().unwrap_or_else(|e| panic!("{src}: {e}"));
+        let json = serde_json::to_string(&table).expect("TOML values are JSON values");
+        for (ext, body) in [("toml", bare), ("json", json)] {
+            let dst = Path::new(&out).join(format!("{name}.{ext}"));
+            std::fs::write(&dst, body).unwrap_or_else(|e| panic!("{}: {e}", dst.display()));
+        }
     }
 }
 

@@ -14,7 +14,7 @@ use crate::geo::GeoPoint;
 use crate::line_error::LineError;
 use crate::predict::balloon::{BalloonError, BalloonSpec};
 use crate::region::Uncertainty;
-use crate::sim::airframe::{shipped_toml, Airframe, AirframeError, DEFAULT_AIRFRAME};
+use crate::sim::airframe::{is_shipped, shipped, Airframe, AirframeError, DEFAULT_AIRFRAME};
 use crate::sim::trim::{canopy_performance, TrimError};
 use crate::waypoints::WaypointOptions;
 use crate::wind::table::WindTable;
@@ -97,9 +97,9 @@ pub struct ParafoilSpec {
     /// airframe (`sim::stability`). The automatic deployment stays below it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stability_ceiling_m: Option<f64>,
-    /// The airframe file's text once the caller loaded it ([`Scenario::load_airframe`]).
+    /// The airframe file once the caller loaded it ([`Scenario::load_airframe`]), parsed.
     #[serde(skip)]
-    pub airframe_toml: Option<std::sync::Arc<str>>,
+    pub loaded_airframe: Option<std::sync::Arc<Airframe>>,
 }
 
 impl ParafoilSpec {
@@ -114,18 +114,17 @@ impl ParafoilSpec {
             capture_radius_m: default_capture_m(),
             final_approach_agl_m: default_final_m(),
             stability_ceiling_m: None,
-            airframe_toml: None,
+            loaded_airframe: None,
         }
     }
 
     /// The airframe this parafoil is: a shipped one by name, or the loaded file.
     pub fn airframe(&self) -> Result<Airframe, ScenarioError> {
-        let text = match (&self.airframe_toml, shipped_toml(&self.airframe)) {
-            (Some(t), _) => &**t,
-            (None, Some(t)) => t,
-            (None, None) => return Err(ScenarioError::AirframeNotLoaded(self.airframe.clone())),
-        };
-        Airframe::from_toml_str(text).map_err(ScenarioError::Airframe)
+        match &self.loaded_airframe {
+            Some(a) => Ok((**a).clone()),
+            None => shipped(&self.airframe)
+                .ok_or_else(|| ScenarioError::AirframeNotLoaded(self.airframe.clone())),
+        }
     }
 
     /// The planner's canopy: the airframe's trim (the shipped default's computed once), or
@@ -137,7 +136,7 @@ impl ParafoilSpec {
                 sink_mps,
                 density_scaled: true,
             },
-            _ if self.airframe_toml.is_none() && self.airframe == DEFAULT_AIRFRAME => {
+            _ if self.loaded_airframe.is_none() && self.airframe == DEFAULT_AIRFRAME => {
                 static DEFAULT: OnceLock<Result<CanopyPerformance, TrimError>> = OnceLock::new();
                 DEFAULT
                     .get_or_init(|| canopy_performance(&Airframe::thesis_parafoil()))
@@ -164,7 +163,7 @@ impl ParafoilSpec {
     #[cfg(feature = "stability")]
     fn computed_ceiling_m(&self) -> Result<Option<f64>, ScenarioError> {
         use crate::sim::stability::{default_ceiling_m, stability_ceiling_m};
-        if self.airframe_toml.is_none() && self.airframe == DEFAULT_AIRFRAME {
+        if self.loaded_airframe.is_none() && self.airframe == DEFAULT_AIRFRAME {
             return Ok(default_ceiling_m()?);
         }
         Ok(stability_ceiling_m(&self.airframe()?)?)
@@ -560,7 +559,7 @@ impl Scenario {
     pub fn airframe_file(&self) -> Option<&str> {
         self.parafoil
             .as_ref()
-            .filter(|p| p.airframe_toml.is_none() && shipped_toml(&p.airframe).is_none())
+            .filter(|p| p.loaded_airframe.is_none() && !is_shipped(&p.airframe))
             .map(|p| p.airframe.as_str())
     }
 
@@ -568,8 +567,9 @@ impl Scenario {
     /// checked: it parses and trims.
     pub fn load_airframe(&mut self, text: &str) -> Result<(), ScenarioError> {
         let p = self.parafoil.as_mut().ok_or(ScenarioError::NotPlannable)?;
-        canopy_performance(&Airframe::from_toml_str(text).map_err(ScenarioError::Airframe)?)?;
-        p.airframe_toml = Some(text.into());
+        let airframe = Airframe::from_toml_str(text).map_err(ScenarioError::Airframe)?;
+        canopy_performance(&airframe)?;
+        p.loaded_airframe = Some(airframe.into());
         Ok(())
     }
 

@@ -33,6 +33,19 @@ fn shipped_navion_is_given_by_stability_derivatives() {
 }
 
 #[test]
+fn the_shipped_airframes_read_from_their_json_form_as_from_their_toml() {
+    // The program reads the JSON build.rs writes; the TOML is what people edit.
+    assert_eq!(
+        Airframe::thesis_parafoil(),
+        Airframe::from_toml_str(THESIS_PARAFOIL_TOML).unwrap()
+    );
+    assert_eq!(
+        Airframe::navion(),
+        Airframe::from_toml_str(NAVION_TOML).unwrap()
+    );
+}
+
+#[test]
 fn a_syntax_error_names_its_line() {
     let text = THESIS_PARAFOIL_TOML.replacen("mass_kg = 5.0", "mass_kg = = 5.0", 1);
     let line = text.lines().position(|l| l.contains("= = 5.0")).unwrap() + 1;

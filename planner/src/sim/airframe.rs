@@ -16,13 +16,24 @@ pub const NAVION_TOML: &str = include_str!(concat!(env!("OUT_DIR"), "/navion.tom
 /// The airframe a scenario flies when it names none.
 pub const DEFAULT_AIRFRAME: &str = "thesis-parafoil";
 
-/// The text of a shipped parafoil by its name (`planner/airframes/NAME.toml`): what a
-/// scenario's `[parafoil] airframe` may name (the Navion is an airplane, it has no glide).
-pub fn shipped_toml(name: &str) -> Option<&'static str> {
+/// The shipped airframes as JSON (build.rs converts the TOML): what the program reads
+/// them from, so that the console's size-budgeted wasm, which has a JSON parser anyway,
+/// carries no TOML parser (about 60 KB).
+const THESIS_PARAFOIL_JSON: &str = include_str!(concat!(env!("OUT_DIR"), "/thesis-parafoil.json"));
+const NAVION_JSON: &str = include_str!(concat!(env!("OUT_DIR"), "/navion.json"));
+
+/// A shipped parafoil by its name (`planner/airframes/NAME.toml`): what a scenario's
+/// `[parafoil] airframe` may name (the Navion is an airplane, it has no glide).
+pub fn shipped(name: &str) -> Option<Airframe> {
     match name {
-        "thesis-parafoil" => Some(THESIS_PARAFOIL_TOML),
+        "thesis-parafoil" => Some(Airframe::thesis_parafoil()),
         _ => None,
     }
+}
+
+/// Whether `name` is a shipped parafoil ([`shipped`]), without parsing it.
+pub fn is_shipped(name: &str) -> bool {
+    name == "thesis-parafoil"
 }
 
 #[derive(Debug, Error, PartialEq)]
@@ -239,13 +250,20 @@ impl Airframe {
 
     /// The default airframe: the thesis parafoil.
     pub fn thesis_parafoil() -> Airframe {
-        // The shipped file is pinned by tests; failing to parse it is a build defect.
-        Airframe::from_toml_str(THESIS_PARAFOIL_TOML).expect("shipped thesis-parafoil.toml")
+        Airframe::from_shipped_json(THESIS_PARAFOIL_JSON)
     }
 
     /// Nelson's Navion, for integrator validation.
     pub fn navion() -> Airframe {
-        Airframe::from_toml_str(NAVION_TOML).expect("shipped navion.toml")
+        Airframe::from_shipped_json(NAVION_JSON)
+    }
+
+    /// A shipped file's JSON form. The files are pinned by tests (the JSON reads as the
+    /// TOML does); failing to parse one is a build defect.
+    fn from_shipped_json(text: &str) -> Airframe {
+        let airframe: Airframe = serde_json::from_str(text).expect("a shipped airframe");
+        airframe.validate().expect("a valid shipped airframe");
+        airframe
     }
 
     fn validate(&self) -> Result<(), AirframeError> {
