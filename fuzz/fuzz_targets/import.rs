@@ -5,20 +5,11 @@ use homeward_server::import::{detect, parse, Kind};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, rest)) = data.split_first() else {
+    let Some((kind, rest)) = homeward_fuzz::pick(data, &Kind::ALL) else {
         return;
     };
-    let kinds = [
-        Kind::Nmea,
-        Kind::Tlog,
-        Kind::Csv,
-        Kind::GeoJson,
-        Kind::Aprs,
-        Kind::Ukhas,
-        Kind::AutoRx,
-    ];
     let _ = detect(std::path::Path::new("upload"), rest);
-    if let Ok(links) = parse(kinds[usize::from(pick) % kinds.len()], rest) {
+    if let Ok(links) = parse(kind, rest) {
         for o in links
             .iter()
             .flat_map(|l| &l.records)

@@ -6,9 +6,9 @@ use homeward_server::decode::json_sources::{codec, Format};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, rest)) = data.split_first() else {
+    let formats = [Format::PayloadSummary, Format::Gpsd, Format::AutoRx];
+    let Some((format, rest)) = homeward_fuzz::pick(data, &formats) else {
         return;
     };
-    let format = [Format::PayloadSummary, Format::Gpsd, Format::AutoRx][usize::from(pick % 3)];
     homeward_fuzz::check_codec(codec(format, Payloads::all()).as_mut(), rest);
 });

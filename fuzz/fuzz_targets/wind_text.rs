@@ -5,15 +5,15 @@ use homeward_planner::scenario::{parse_wind_file, WindFormat};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, rest)) = data.split_first() else {
-        return;
-    };
-    let format = [
+    let formats = [
         WindFormat::Csv,
         WindFormat::Table,
         WindFormat::Wyoming,
         WindFormat::Nmea,
-    ][usize::from(pick % 4)];
+    ];
+    let Some((format, rest)) = homeward_fuzz::pick(data, &formats) else {
+        return;
+    };
     if let Ok(w) = parse_wind_file(format, rest, None) {
         let _ = w.wind_at(0.0, 40.0, -104.0, 5000.0);
     }

@@ -10,6 +10,13 @@ use homeward_server::decode::{Codec, Observation};
 /// A fixed "now" (2020-11-07), as the import and link tests use.
 pub const NOW_MS: i64 = 1_604_760_000_000;
 
+/// Splits off the first byte to choose one of `choices`, the rest being the input: one
+/// target covers every format of a parser. None for empty data.
+pub fn pick<'a, T: Copy>(data: &'a [u8], choices: &[T]) -> Option<(T, &'a [u8])> {
+    let (&first, rest) = data.split_first()?;
+    Some((choices[usize::from(first) % choices.len()], rest))
+}
+
 /// Feeds `data` to `codec` in pieces whose sizes come from `data`'s first byte, then
 /// flushes; checks that every byte is in exactly one raw record and every fix is a
 /// position the world has.

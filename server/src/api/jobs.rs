@@ -18,9 +18,10 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::{Json, Path};
+use super::responses::{JobStarted, JobsBusy};
 use super::state::{AppState, PlannerSlots, Wind};
 use super::ApiError;
-use crate::jobs::Jobs;
+use crate::jobs::{Job, Jobs};
 
 pub const MAX_RUNS: usize = 20_000;
 /// Runs between progress reports and cancel checks.
@@ -63,6 +64,21 @@ fn planned_ensemble(
         .map_err(|e| ApiError::bad_request(format!("plan: {e}")))
 }
 
+/// Starts a job of `kind` that runs `work` on a blocking thread, and answers 202 with the
+/// job's first progress: how every job route starts.
+pub(super) fn spawn(
+    jobs: &Jobs,
+    kind: JobKind,
+    work: impl FnOnce(Job) + Send + 'static,
+) -> Result<(StatusCode, Json<JobProgress>), ApiError> {
+    let job = jobs.start(kind)?;
+    let first = jobs
+        .get(job.id)
+        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
+    tokio::task::spawn_blocking(move || work(job));
+    Ok((StatusCode::ACCEPTED, Json(first)))
+}
+
 fn default_runs() -> usize {
     200
 }
@@ -75,7 +91,7 @@ fn default_seed() -> u64 {
 /// Progress comes over `/api/live` as jobs; the result is `{summary, geojson}` with the
 /// landing points. With a `plan` it flies that mission, otherwise the thesis default.
 #[utoipa::path(post, path = "/jobs/montecarlo", tag = "planning", request_body = MonteCarloRequest,
-    responses((status = 202, description = "Started", body = JobProgress),
+    responses(JobStarted,
               (status = 400, description = "Bad runs or scenario", body = homeward_wire::ApiError),
               (status = 503, description = "Too many jobs or planner computations running", body = homeward_wire::ApiError)))]
 async fn montecarlo(
@@ -103,11 +119,7 @@ async fn montecarlo(
         }
         None => None,
     };
-    let job = jobs.start(JobKind::Montecarlo)?;
-    let first = jobs
-        .get(job.id)
-        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
-    tokio::task::spawn_blocking(move || {
+    spawn(&jobs, JobKind::Montecarlo, move |job| {
         // Without a plan, the documented default: the thesis parafoil deployed at 3,000 m,
         // thesis uncertainty set, route planned by the sim scenario itself.
         let (scenario, route) = match planned {
@@ -151,8 +163,7 @@ async fn montecarlo(
             Ok(None) => job.report(JobState::Cancelled, 0.0, "cancelled".into(), None),
             Err(e) => job.report(JobState::Failed, 0.0, e, None),
         }
-    });
-    Ok((StatusCode::ACCEPTED, Json(first)))
+    })
 }
 
 /// The wind a simulate job flies in (calm), asked every step: reports progress every 2 % of
@@ -228,9 +239,9 @@ fn default_step() -> f64 {
 ///
 /// The CSV time history (as `homeward simulate` writes it) is the job's result.
 #[utoipa::path(post, path = "/jobs/simulate", tag = "planning", request_body = SimulateJob,
-    responses((status = 202, description = "Started", body = JobProgress),
+    responses(JobStarted,
               (status = 400, description = "Bad airframe, duration, step, start or input pulse", body = homeward_wire::ApiError),
-              (status = 503, description = "Too many jobs running", body = homeward_wire::ApiError)))]
+              JobsBusy))]
 async fn simulate(
     State(jobs): State<Jobs>,
     Json(req): Json<SimulateJob>,
@@ -303,11 +314,7 @@ async fn simulate(
         },
         every: ((0.1 / req.step_s).round() as usize).max(1),
     };
-    let job = jobs.start(JobKind::Simulate)?;
-    let first = jobs
-        .get(job.id)
-        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
-    tokio::task::spawn_blocking(move || {
+    spawn(&jobs, JobKind::Simulate, move |job| {
         // The run (at most MAX_SIMULATE_STEPS) asks the wind every step: that is where it
         // reports progress and stops when cancelled.
         let wind = JobWind {
@@ -334,8 +341,7 @@ async fn simulate(
                 None,
             ),
         }
-    });
-    Ok((StatusCode::ACCEPTED, Json(first)))
+    })
 }
 
 /// A job's progress, and its result once done

@@ -1,7 +1,7 @@
 //! Error responses that many routes share, declared once for the OpenAPI document: a route
 //! lists its own successes and the failures only it has, and names these for the rest.
 
-use homeward_wire::ApiError;
+use homeward_wire::{ApiError, JobProgress};
 use utoipa::{IntoParams, IntoResponses};
 
 /// Every route that changes something is behind the token.
@@ -29,6 +29,17 @@ pub struct PlannerBusy(#[allow(dead_code)] ApiError);
     description = "Bad scenario (the message names the field or line)"
 )]
 pub struct BadScenario(#[allow(dead_code)] ApiError);
+
+/// A job route answers at once with the job's first progress; the rest comes over the live
+/// WebSocket.
+#[derive(IntoResponses)]
+#[response(status = 202, description = "Started")]
+pub struct JobStarted(#[allow(dead_code)] JobProgress);
+
+/// The job table is full (`jobs::MAX_RUNNING`).
+#[derive(IntoResponses)]
+#[response(status = 503, description = "Too many jobs running")]
+pub struct JobsBusy(#[allow(dead_code)] ApiError);
 
 /// The flight id in a `/flights/{id}/…` path.
 #[derive(IntoParams)]

@@ -13,7 +13,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::extract::Json;
-use super::responses::BadScenario;
+use super::responses::{BadScenario, JobStarted, JobsBusy};
 use super::state::{AppState, Wind};
 use super::ApiError;
 use crate::jobs::Jobs;
@@ -30,10 +30,10 @@ pub fn writes() -> OpenApiRouter<AppState> {
 ///
 /// The result is a `WindowResult`: the forecast used and one `WindowLaunch` per launch time.
 #[utoipa::path(post, path = "/jobs/window", tag = "planning", request_body = WindowRequest,
-    responses((status = 202, description = "Started", body = JobProgress),
+    responses(JobStarted,
               BadScenario,
               (status = 409, description = "No forecast loaded", body = homeward_wire::ApiError),
-              (status = 503, description = "Too many jobs running", body = homeward_wire::ApiError)))]
+              JobsBusy))]
 async fn window(
     State(jobs): State<Jobs>,
     State(Wind(forecast)): State<Wind>,
@@ -68,11 +68,7 @@ async fn window(
         )));
     }
     check_launches(&ds.gfs, &launches, &ds.source).map_err(ApiError::bad_request)?;
-    let job = jobs.start(JobKind::Window)?;
-    let first = jobs
-        .get(job.id)
-        .ok_or_else(|| anyhow::anyhow!("job table lost job {}", job.id))?;
-    tokio::task::spawn_blocking(move || {
+    super::jobs::spawn(&jobs, JobKind::Window, move |job| {
         let n = launches.len();
         let mut entries = Vec::with_capacity(n);
         for (k, &t) in launches.iter().enumerate() {
@@ -104,6 +100,5 @@ async fn window(
             format!("{go} of {n} launch times reach the target"),
             serde_json::to_value(result).ok(),
         );
-    });
-    Ok((StatusCode::ACCEPTED, Json(first)))
+    })
 }

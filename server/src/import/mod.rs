@@ -61,7 +61,7 @@ impl Kind {
         }
     }
 
-    /// The kind named `word` (as [`Kind::as_str`] spells it).
+    /// Every kind (an unknown `kind=` is answered with their names in this order).
     pub const ALL: [Kind; 7] = [
         Kind::Nmea,
         Kind::Tlog,
@@ -72,6 +72,7 @@ impl Kind {
         Kind::AutoRx,
     ];
 
+    /// The kind named `word` (as [`Kind::as_str`] spells it).
     pub fn from_word(word: &str) -> Option<Kind> {
         Kind::ALL.into_iter().find(|k| k.as_str() == word)
     }
