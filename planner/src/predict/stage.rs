@@ -97,6 +97,11 @@ impl Stage {
         }
     }
 
+    /// A descent of `kind` moved by the one `model`, down to `end_alt_m`.
+    fn descent(kind: StageKind, model: impl Model + 'static, end_alt_m: f64, step_s: f64) -> Self {
+        Self::new(kind, vec![Box::new(model)], Terminator::FallsTo(end_alt_m), step_s)
+    }
+
     /// Ends the stage also after `duration_s`, whichever comes first.
     pub fn or_after(mut self, duration_s: f64) -> Self {
         self.ends.push(Terminator::After(duration_s));
@@ -117,22 +122,12 @@ impl Stage {
     /// Free fall with the canopy packed, at the drag-limited terminal velocity, down to
     /// the deployment altitude.
     pub fn free_fall(drag: Drag, end_alt_m: f64) -> Self {
-        Self::new(
-            StageKind::FreeFall,
-            vec![Box::new(drag)],
-            Terminator::FallsTo(end_alt_m),
-            5.0,
-        )
+        Self::descent(StageKind::FreeFall, drag, end_alt_m, 5.0)
     }
 
     /// Descent under a round parachute by its descent law, down to `end_alt_m`.
     pub fn parachute(law: DensityLaw, end_alt_m: f64) -> Self {
-        Self::new(
-            StageKind::Parachute,
-            vec![Box::new(law)],
-            Terminator::FallsTo(end_alt_m),
-            10.0,
-        )
+        Self::descent(StageKind::Parachute, law, end_alt_m, 10.0)
     }
 
     /// Canopy flight under the parafoil, steered, down to `end_alt_m`.
@@ -152,12 +147,8 @@ impl Stage {
     /// The final-approach spiral (thesis App. B, C): at maximum turn over the target the
     /// parafoil moves only with the wind on average while sinking at `sink_mps` (sea level).
     pub fn final_approach(sink_mps: f64, end_alt_m: f64) -> Self {
-        Self::new(
-            StageKind::FinalApproach,
-            vec![Box::new(DensityLaw::new(sink_mps, 0.5))],
-            Terminator::FallsTo(end_alt_m),
-            10.0,
-        )
+        let law = DensityLaw::new(sink_mps, 0.5);
+        Self::descent(StageKind::FinalApproach, law, end_alt_m, 10.0)
     }
 
     /// Velocity over the ground at a state: the wind's drift plus every model's air velocity.
