@@ -99,7 +99,12 @@ impl Stage {
 
     /// A descent of `kind` moved by the one `model`, down to `end_alt_m`.
     fn descent(kind: StageKind, model: impl Model + 'static, end_alt_m: f64, step_s: f64) -> Self {
-        Self::new(kind, vec![Box::new(model)], Terminator::FallsTo(end_alt_m), step_s)
+        Self::new(
+            kind,
+            vec![Box::new(model)],
+            Terminator::FallsTo(end_alt_m),
+            step_s,
+        )
     }
 
     /// Ends the stage also after `duration_s`, whichever comes first.
