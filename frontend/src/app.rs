@@ -473,17 +473,30 @@ pub fn app() -> Html {
         }
     };
     let banner = &ui.alerts[ui.alerts_shown_from.min(ui.alerts.len())..];
+    let open = ui.alerts_open();
     html! {
         <>
             <div id="map" ref={map_ref}></div>
             <div id="alerts" data-count={ui.alerts.len().to_string()} data-beeps={ui.beeps.to_string()}
-                data-kinds={ui.alerts.iter().map(|a| a.kind.name()).collect::<Vec<_>>().join(" ")}>
-                if !banner.is_empty() {
-                    { for banner.iter().rev().take(3).map(|a| html! {
-                        <div class={classes!("alert", format!("alert-{}", a.kind.name()))} role="alert">
-                            { format!("{} {}", units::clock_utc(a.time_ms), a.message) }</div>
+                data-kinds={ui.alerts.iter().map(|a| a.kind.name()).collect::<Vec<_>>().join(" ")}
+                data-open={open.to_string()}>
+                // One line each, the newest two, folding into a badge after a while: the
+                // map stays visible; the alert log (Fly tab) has every message in full.
+                if open {
+                    { for banner.iter().rev().take(2).enumerate().map(|(i, a)| html! {
+                        <div class={classes!("alert", format!("alert-{}", a.kind.name()))} role="alert"
+                            title={a.message.clone()}>
+                            <span class="alert-text">{ format!("{} {}", units::clock_short(a.time_ms), a.message) }</span>
+                            if i == 0 {
+                                <button id="alerts-fold" title="fold the alerts" onclick={toggle(Action::FoldAlerts)}>{"–"}</button>
+                                <button id="alerts-dismiss" title="dismiss the alerts" onclick={toggle(Action::DismissAlerts)}>{"×"}</button>
+                            }
+                        </div>
                     }) }
-                    <button id="alerts-dismiss" onclick={toggle(Action::DismissAlerts)}>{"dismiss"}</button>
+                } else if let Some(a) = banner.last() {
+                    <button id="alerts-badge" class={classes!("alert-badge", format!("kind-{}", a.kind.name()))}
+                        title="show the alerts" onclick={toggle(Action::OpenAlerts)}>
+                        { if banner.len() == 1 { "1 alert".to_string() } else { format!("{} alerts", banner.len()) } }</button>
                 }
             </div>
             <div id="status" class="panel"
@@ -502,8 +515,9 @@ pub fn app() -> Html {
                         <button id="follow" class={classes!(ui.follow.then_some("on"))} aria-pressed={ui.follow.to_string()}
                             title="keep the payload in the middle of the map" onclick={toggle(Action::Follow(!ui.follow))}>
                             { if ui.follow { "◎ following" } else { "◎ follow" } }</button>
+                        // Words, not a bell emoji: a browser without an emoji font draws a box.
                         <button id="mute" aria-pressed={ui.muted.to_string()} title="alert sounds"
-                            onclick={on_mute}>{ if ui.muted { "🔕" } else { "🔔" } }</button>
+                            onclick={on_mute}>{ if ui.muted { "muted" } else { "sound on" } }</button>
                         <button id="theme" title="night / day colours" onclick={on_theme}>
                             { if ui.dark { "☀" } else { "☾" } }</button>
                         <button id="units" onclick={toggle(Action::ToggleUnits)}>

@@ -131,6 +131,8 @@ pub struct Ui {
     /// the banner.
     pub alerts: Vec<Alert>,
     pub alerts_shown_from: usize,
+    /// The banner shows the alerts until then (page clock, ms), then folds into a badge.
+    pub banner_until_ms: i64,
     /// Alert sounds played (the page marks it for tests).
     pub beeps: u32,
     /// How far the shown flight has got, for the stage alerts.
@@ -161,6 +163,10 @@ pub struct LaunchWindow {
     /// The server's plan of the hour last clicked, as shown on the map (launch ms, plan).
     pub plan: Option<(i64, Rc<PlanView>)>,
 }
+
+/// An alert stays open in the banner this long, ms (long enough to read it twice), then
+/// folds into a badge that reopens it; a new alert opens the banner again.
+pub const ALERT_OPEN_MS: i64 = 10_000;
 
 /// A flight counts as live while fixes arrived within this long, ms.
 pub const LIVE_WINDOW_MS: i64 = 30_000;
@@ -213,6 +219,12 @@ impl Ui {
             message,
             time_ms: self.now_ms,
         });
+        self.banner_until_ms = self.now_ms + ALERT_OPEN_MS;
+    }
+
+    /// Whether the banner shows the alerts not dismissed (else a badge, or nothing).
+    pub fn alerts_open(&self) -> bool {
+        self.alerts.len() > self.alerts_shown_from && self.now_ms < self.banner_until_ms
     }
 
     /// Moves the flight to `stage`, alerting for each stage passed. Only a return to the
@@ -301,6 +313,7 @@ impl Default for Ui {
             apart: Default::default(),
             alerts: Vec::new(),
             alerts_shown_from: 0,
+            banner_until_ms: 0,
             beeps: 0,
             stage: None,
             unreachable: false,
@@ -380,6 +393,9 @@ pub enum Action {
     Chase(ChaseFix),
     Apart(String),
     DismissAlerts,
+    /// Fold the banner into its badge now, or open it again for `ALERT_OPEN_MS`.
+    FoldAlerts,
+    OpenAlerts,
     Beeped,
     MonteCarlo(Result<(usize, f64, String), String>),
     ServerCheck(Result<crate::server_check::ServerCheck, String>),
@@ -634,6 +650,8 @@ impl Reducible for Ui {
             Action::Chase(c) => s.chase = Some(c),
             Action::Apart(a) => s.apart = a,
             Action::DismissAlerts => s.alerts_shown_from = s.alerts.len(),
+            Action::FoldAlerts => s.banner_until_ms = s.now_ms,
+            Action::OpenAlerts => s.banner_until_ms = s.now_ms + ALERT_OPEN_MS,
             Action::Beeped => s.beeps += 1,
             Action::MonteCarlo(r) => s.monte_carlo = Some(r),
             Action::ServerCheck(r) => s.server_check = Some(r),

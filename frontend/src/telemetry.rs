@@ -29,6 +29,8 @@ pub struct FlightState {
     pub phase: &'static str,
     pub distance_to_target_m: Option<f64>,
     pub bearing_to_target_deg: Option<f64>,
+    /// Time of the highest fix, Unix ms: the burst once the flight comes down.
+    pub highest_fix_ms: Option<i64>,
 }
 
 /// The fix at least `RATE_WINDOW_MS` before the last, or the first one.
@@ -81,10 +83,11 @@ pub fn flight_state(fixes: &[Fix], target: Option<(f64, f64)>) -> FlightState {
     let course_deg = last.course_deg.or((moved_m > 1.0)
         .then(|| bearing_deg(start.lat_deg, start.lon_deg, last.lat_deg, last.lon_deg)));
     let first_alt = fixes.iter().find_map(|f| f.alt_m);
-    let max_alt = fixes
+    let highest = fixes
         .iter()
-        .filter_map(|f| f.alt_m)
-        .fold(f64::MIN, f64::max);
+        .filter_map(|f| Some((f.time_ms, f.alt_m?)))
+        .reduce(|a, b| if b.1 > a.1 { b } else { a });
+    let max_alt = highest.map_or(f64::MIN, |h| h.1);
     let ever_rose = first_alt.is_some_and(|a| max_alt - a > 100.0);
     FlightState {
         alt_m: last.alt_m,
@@ -97,6 +100,7 @@ pub fn flight_state(fixes: &[Fix], target: Option<(f64, f64)>) -> FlightState {
             .map(|(lat, lon)| ground_distance_m(last.lat_deg, last.lon_deg, lat, lon)),
         bearing_to_target_deg: target
             .map(|(lat, lon)| bearing_deg(last.lat_deg, last.lon_deg, lat, lon)),
+        highest_fix_ms: highest.map(|h| h.0),
     }
 }
 
@@ -184,6 +188,8 @@ pub fn apart(primary: &str, lasts: &[(&str, &Fix)], u: Units) -> String {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Times {
     pub burst_ms: Option<i64>,
+    /// `burst_ms` is the observed burst (it has happened), not a prediction.
+    pub burst_seen: bool,
     pub landing_ms: Option<i64>,
     pub flight_ms: Option<i64>,
 }
@@ -195,13 +201,14 @@ pub fn planned_times(launch_ms: i64, burst_s: Option<f64>, landing_s: Option<f64
         burst_ms: burst_s.map(at),
         landing_ms: landing_s.map(at),
         flight_ms: landing_s.map(|s| (s * 1000.0).round() as i64),
+        burst_seen: false,
     }
 }
 
 /// The times from the live state: during the ascent burst when the climb reaches the
 /// planned burst altitude, landing the plan's descent time later; on the way down, landing
-/// when the current descent rate reaches the ground. `descent_s` is the plan's burst to
-/// landing, `first_fix_ms` the flight's start.
+/// when the current descent rate reaches the ground, and burst is the observed one: the
+/// highest fix. `descent_s` is the plan's burst to landing, `first_fix_ms` the flight's start.
 pub fn live_times(
     state: &FlightState,
     last_fix_ms: i64,
@@ -222,14 +229,16 @@ pub fn live_times(
                 descent_s.map(|d| burst + (d * 1000.0).round() as i64),
             )
         }
-        "free fall" | "descent" if rate < 0.0 => {
-            (None, Some(after((alt - ground_alt_m).max(0.0) / -rate)))
-        }
-        "landed" => (None, Some(last_fix_ms)),
+        "free fall" | "descent" if rate < 0.0 => (
+            state.highest_fix_ms,
+            Some(after((alt - ground_alt_m).max(0.0) / -rate)),
+        ),
+        "landed" => (state.highest_fix_ms, Some(last_fix_ms)),
         _ => (None, None),
     };
     Times {
         burst_ms,
+        burst_seen: burst_ms.is_some() && state.phase != "ascent",
         landing_ms,
         flight_ms: landing_ms.map(|l| l - first_fix_ms),
     }
@@ -387,6 +396,7 @@ mod tests {
         let s = flight_state(&fixes, None);
         let t = live_times(&s, 10_000, 0, 28_000.0, 1500.0, None);
         assert_eq!(t.landing_ms, Some(10_000 + 100_000));
-        assert_eq!(t.burst_ms, None);
+        // Coming down: the burst shown is the observed one, the highest fix.
+        assert_eq!((t.burst_ms, t.burst_seen), (Some(0), true));
     }
 }

@@ -153,8 +153,13 @@ pub fn geo_uri(lat_deg: f64, lon_deg: f64) -> String {
 
 /// Time of day in UTC to the second: "13:52:07 UTC" (chase teams share one clock).
 pub fn clock_utc(unix_ms: i64) -> String {
+    clock_short(unix_ms) + " UTC"
+}
+
+/// "14:05:09": [`clock_utc`] without the zone, where a line is short (the alert banner).
+pub fn clock_short(unix_ms: i64) -> String {
     let s = unix_ms.div_euclid(1000).rem_euclid(86_400);
-    format!("{:02}:{:02}:{:02} UTC", s / 3600, (s / 60) % 60, s % 60)
+    format!("{:02}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
 }
 
 #[cfg(test)]

@@ -134,38 +134,6 @@ impl Console {
         .await
     }
 
-    /// Waits until the page is still (no CSS transition or animation running, the value of
-    /// `body` the same on two reads 100 ms apart) and `ready` accepts it; returns it. After
-    /// `secs` panics with the last reading. Leaflet's zoom and pan and the sheet's slide take
-    /// their time, longer on a loaded machine: a reading in the middle of one says nothing.
-    async fn settled(
-        &self,
-        what: &str,
-        secs: u64,
-        body: &str,
-        ready: impl Fn(&serde_json::Value) -> bool,
-    ) -> serde_json::Value {
-        let script = format!(
-            "const moving = document.getAnimations().filter(a => a.playState === 'running' && \
-               a.effect && a.effect.getTiming().iterations !== Infinity).length; \
-             const v = (() => {{ {body} }})(); return {{ moving, v }};"
-        );
-        let start = Instant::now();
-        let mut last = serde_json::Value::Null;
-        loop {
-            let now = self.browser.js(&script).await;
-            if now["moving"] == 0 && now["v"] == last["v"] && ready(&now["v"]) {
-                return now["v"].clone();
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(secs),
-                "timed out after {secs} s waiting for {what}; last seen: {now}"
-            );
-            last = now;
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-    }
-
     async fn click(&self, css: &str) {
         self.browser
             .client
@@ -311,15 +279,17 @@ async fn on_a_phone_at_night_the_map_keeps_the_screen_and_panels_fold_into_tabs(
 
     // The Plan tab opens the sheet; "Whole flight" frames the flight where no panel is.
     c.click("#tab-plan").await;
-    c.settled(
-        "the sheet open",
-        10,
-        "return document.getElementById('side').className;",
-        |v| v.as_str().is_some_and(|s| s.contains("sheet-open")),
-    )
-    .await;
+    c.browser
+        .settled(
+            "the sheet open",
+            10,
+            "return document.getElementById('side').className;",
+            |v| v.as_str().is_some_and(|s| s.contains("sheet-open")),
+        )
+        .await;
     c.click("#fit-plan").await;
     let open = c
+        .browser
         .settled(
             "the whole flight framed beside the open sheet",
             15,
@@ -388,6 +358,7 @@ async fn planning_at_a_desk_shows_the_base_map_explained_shapes_and_times() {
     assert_eq!(grid, 0, "no grid band or giant labels");
     c.click("#fit-plan").await;
     let layout = c
+        .browser
         .settled("the flight framed", 15, LAYOUT, |v| v["burstShown"] == true)
         .await;
     assert_eq!(
@@ -664,51 +635,20 @@ async fn a_night_chase_on_a_phone_follows_the_payload_with_distances_and_alerts(
 async fn a_target_out_of_reach_of_the_descent_raises_an_alert_with_the_best_landing_left() {
     let _turn = TURN.lock().await;
     let dir = tempfile::tempdir().unwrap();
-    let mut tracker = FakeSerial::new();
-    let vehicle = support::vehicle::LossyVehicle::start(0.0, 3);
-    let server = Server::start(
-        dir.path(),
-        &["--tracker", &tracker.path, "--autopilot", &vehicle.path],
-    );
+    let (server, mut tracker, _vehicle) = Server::start_with_vehicle(dir.path());
     let browser = Browser::start_on(Screen::Desktop).await;
     browser.client.goto(&server.base).await.unwrap();
     let id = server.wait_for_flight().await;
-    // The uploaded target 60 km west of the launch, into the westerly the payload drifts in.
-    let target = homeward_wire::Waypoint {
-        lat_deg: 39.6,
-        lon_deg: -104.0 - 60.0 / (111.32 * 39.6f64.to_radians().cos()),
-        alt_m: 1600.0,
-    };
-    let body = homeward_wire::MissionRequest {
-        waypoints: vec![homeward_wire::Waypoint {
-            alt_m: 1904.8,
-            ..target
-        }],
-        target: Some(target),
-        params: Vec::new(),
-        release_alt_m: None,
-    };
-    let resp = reqwest::Client::new()
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    // The target 60 km west of the launch, into the westerly: out of reach.
+    support::upload_target_out_of_reach(&server, id).await;
     // Up at 5 m/s for 3 minutes, then down at 5 m/s, drifting east at 10 m/s.
-    let mut alt = 1600.0;
-    for i in 0..300u32 {
-        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
-        alt += if i < 180 { 5.0 } else { -5.0 };
-        let t = format!("10{:02}{:02}", i / 60, i % 60);
-        tracker.write(epoch(&t, 39.6, lon, alt).as_bytes());
-    }
-    let alert = wait_for(Duration::from_secs(30), "the unreachable alert", || async {
+    support::write_up_and_down(&mut tracker, 0, 300);
+    // The sound is counted in the render after the banner's: wait for both.
+    let alert = wait_for(Duration::from_secs(30), "the unreachable alert and its sound", || async {
         let v = browser
             .js("const a = document.getElementById('alerts'); \
                  const b = [...a.querySelectorAll('.alert-unreachable')].map(x => x.textContent); \
-                 return (a.dataset.kinds || '').includes('unreachable') && b.length ? \
+                 return (a.dataset.kinds || '').includes('unreachable') && b.length && +a.dataset.beeps >= 1 ? \
                    { kinds: a.dataset.kinds, beeps: +a.dataset.beeps, banner: b[0] } : null;")
             .await;
         (!v.is_null()).then_some(v)

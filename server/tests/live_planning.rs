@@ -105,12 +105,7 @@ async fn a_rising_balloon_gets_a_burst_and_release_now_prediction_live() {
 #[tokio::test(flavor = "multi_thread")]
 async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_landing_left() {
     let dir = tempfile::tempdir().unwrap();
-    let mut tracker = FakeSerial::new();
-    let vehicle = support::vehicle::LossyVehicle::start(0.0, 3);
-    let server = Server::start(
-        dir.path(),
-        &["--tracker", &tracker.path, "--autopilot", &vehicle.path],
-    );
+    let (server, mut tracker, _vehicle) = Server::start_with_vehicle(dir.path());
     let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
         .await
         .unwrap();
@@ -124,37 +119,10 @@ async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_land
     })
     .await
     .expect("an autopilot status");
-    // 60 km west of the launch, into the westerly the payload drifts in.
-    let target = homeward_wire::Waypoint {
-        lat_deg: 39.6,
-        lon_deg: -104.0 - 60.0 / (111.32 * 39.6f64.to_radians().cos()),
-        alt_m: 1600.0,
-    };
-    let body = homeward_wire::MissionRequest {
-        waypoints: vec![homeward_wire::Waypoint {
-            alt_m: 1904.8,
-            ..target
-        }],
-        target: Some(target),
-        params: Vec::new(),
-        release_alt_m: None,
-    };
-    let resp = reqwest::Client::new()
-        .post(server.url(&format!("/api/flights/{id}/mission")))
-        .bearer_auth(server.token())
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    // The target 60 km west of the launch, into the westerly: out of reach.
+    let target = support::upload_target_out_of_reach(&server, id).await;
     // Up at 5 m/s for 3 minutes, then down at 5 m/s, drifting east at 10 m/s.
-    let mut alt = 1600.0;
-    for i in 0..300u32 {
-        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
-        alt += if i < 180 { 5.0 } else { -5.0 };
-        let t = format!("10{:02}{:02}", i / 60, i % 60);
-        tracker.write(epoch(&t, 39.6, lon, alt).as_bytes());
-    }
+    support::write_up_and_down(&mut tracker, 0, 300);
     let (event, prediction) = tokio::time::timeout(Duration::from_secs(30), async {
         let (mut event, mut prediction) = (None, None);
         while event.is_none() || prediction.is_none() {

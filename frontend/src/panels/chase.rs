@@ -34,7 +34,7 @@ pub fn times(ui: &Ui) -> (Times, &'static str) {
     if let Some((last, first)) = live {
         let descent_s = plan.landing_s.zip(plan.burst_s).map(|(l, b)| l - b);
         let burst_alt = plan.burst.map_or(ui.inputs.burst_alt_m, |b| b.2);
-        let t = live_times(
+        let mut t = live_times(
             &ui.state,
             last.time_ms,
             first,
@@ -42,6 +42,14 @@ pub fn times(ui: &Ui) -> (Times, &'static str) {
             ui.inputs.target_alt_m,
             descent_s,
         );
+        // The autopilot's word for the burst (it leaves the ascent) beats the highest fix;
+        // a replay shows it once it gets there.
+        let left_ascent = |e: &&homeward_wire::FlightEvent| {
+            e.kind == "phase" && e.message.starts_with("ASCENT →") && e.time_ms <= last.time_ms
+        };
+        if let Some(e) = ui.events.iter().find(left_ascent) {
+            (t.burst_ms, t.burst_seen) = (Some(e.time_ms), true);
+        }
         return (t, "live");
     }
     (
@@ -107,7 +115,8 @@ pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                     { ui.apart.clone() }</div>
             }
             <div id="times" class="times" data-source={source}>
-                <span title={format!("{source} burst time")}>{"burst "}<b id="time-burst">{ clock(t.burst_ms) }</b></span>
+                <span title={if t.burst_seen { "observed burst time (highest fix)".to_string() } else { format!("{source} burst time") }}>
+                    {"burst "}<b id="time-burst" data-seen={t.burst_seen.to_string()}>{ clock(t.burst_ms) }</b></span>
                 <span title={format!("{source} landing time")}>{" · landing "}<b id="time-landing">{ clock(t.landing_ms) }</b></span>
                 <span title="launch to landing">{" · flight "}<b id="time-flight">{ t.flight_ms.map(units::duration).unwrap_or_else(|| "–".into()) }</b></span>
             </div>

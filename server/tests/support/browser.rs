@@ -151,6 +151,38 @@ impl Browser {
             .unwrap_or_else(|e| panic!("script failed: {e}\n{body}"))
     }
 
+    /// Waits until the page is still (no CSS transition or animation running, the value of
+    /// `body` the same on two reads 100 ms apart) and `ready` accepts it; returns it. After
+    /// `secs` panics with the last reading. Leaflet's zoom and pan and the sheet's slide take
+    /// their time, longer on a loaded machine: a reading in the middle of one says nothing.
+    pub async fn settled(
+        &self,
+        what: &str,
+        secs: u64,
+        body: &str,
+        ready: impl Fn(&serde_json::Value) -> bool,
+    ) -> serde_json::Value {
+        let script = format!(
+            "const moving = document.getAnimations().filter(a => a.playState === 'running' && \
+               a.effect && a.effect.getTiming().iterations !== Infinity).length; \
+             const v = (() => {{ {body} }})(); return {{ moving, v }};"
+        );
+        let start = Instant::now();
+        let mut last = serde_json::Value::Null;
+        loop {
+            let now = self.js(&script).await;
+            if now["moving"] == 0 && now["v"] == last["v"] && ready(&now["v"]) {
+                return now["v"].clone();
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(secs),
+                "timed out after {secs} s waiting for {what}; last seen: {now}"
+            );
+            last = now;
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    }
+
     /// Clicks the element with this id.
     pub async fn click(&self, id: &str) {
         self.client

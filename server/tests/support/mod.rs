@@ -162,6 +162,18 @@ impl Server {
         (server, tracker)
     }
 
+    /// Starts the server on a tracker PTY and a vehicle on the autopilot link that loses
+    /// nothing.
+    pub fn start_with_vehicle(data_dir: &Path) -> (Server, FakeSerial, vehicle::LossyVehicle) {
+        let tracker = FakeSerial::new();
+        let vehicle = vehicle::LossyVehicle::start(0.0, 3);
+        let server = Server::start(
+            data_dir,
+            &["--tracker", &tracker.path, "--autopilot", &vehicle.path],
+        );
+        (server, tracker, vehicle)
+    }
+
     /// The access token the server created in its data folder.
     pub fn token(&self) -> String {
         std::fs::read_to_string(self.data_dir.join("token"))
@@ -296,6 +308,48 @@ where
         );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
+}
+
+/// Writes the tracker's fixes `from..to` of a flight that climbs at 5 m/s for 180 s from
+/// (39.6, -104.0, 1600 m) and then comes down at 5 m/s, drifting east at 10 m/s; one a
+/// second from 10:00:00 UTC.
+pub fn write_up_and_down(tracker: &mut FakeSerial, from: u32, to: u32) {
+    for i in from..to {
+        let lon = -104.0 + f64::from(i) * 10.0 / (111_320.0 * 39.6f64.to_radians().cos());
+        let climbed = f64::from(i.min(179) + 1) * 5.0;
+        let alt = 1600.0 + climbed - f64::from(i.saturating_sub(179)) * 5.0;
+        let t = format!("10{:02}{:02}", i / 60, i % 60);
+        tracker.write(epoch(&t, 39.6, lon, alt).as_bytes());
+    }
+}
+
+/// Uploads to flight `id` a mission whose target is 60 km west of the launch, into the
+/// westerly the payload of [`write_up_and_down`] drifts in: out of its reach. Returns the
+/// target.
+pub async fn upload_target_out_of_reach(server: &Server, id: i64) -> homeward_wire::Waypoint {
+    let target = homeward_wire::Waypoint {
+        lat_deg: 39.6,
+        lon_deg: -104.0 - 60.0 / (111.32 * 39.6f64.to_radians().cos()),
+        alt_m: 1600.0,
+    };
+    let body = homeward_wire::MissionRequest {
+        waypoints: vec![homeward_wire::Waypoint {
+            alt_m: 1904.8,
+            ..target
+        }],
+        target: Some(target),
+        params: Vec::new(),
+        release_alt_m: None,
+    };
+    let resp = reqwest::Client::new()
+        .post(server.url(&format!("/api/flights/{id}/mission")))
+        .bearer_auth(server.token())
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200, "{}", resp.text().await.unwrap());
+    target
 }
 
 /// GGA + RMC for one epoch at `hhmmss` on 2024-06-01 (checksums computed).
