@@ -8,7 +8,7 @@ use chrono::{NaiveDateTime, TimeZone, Utc};
 
 use super::aprs::{self, AprsError, Packet};
 pub use super::codec::Payloads;
-use super::codec::{Codec, CodecCounters, Lines, RecordDecoder};
+use super::codec::{Codec, CodecCounters, Lines, RecordDecoder, Tally};
 use super::range::{self, Reasons};
 use super::{Ingested, Observation};
 
@@ -32,15 +32,12 @@ pub struct AprsDecoder {
     recent_fixes: VecDeque<(String, i64, f64, f64)>,
     /// (source, arrival, stated time) of each payload's last dated report.
     clocks: Vec<(String, i64, i64)>,
-    pub records: u64,
-    pub fixes: u64,
+    /// Its `others` are packets of stations that are not payloads; its rejections, records
+    /// malformed or out of range.
+    pub tally: Tally,
     pub duplicates: u64,
-    /// Packets of stations that are not payloads.
-    pub others: u64,
     /// Packets that are not positions (status, messages, telemetry definitions...).
     pub other_kinds: u64,
-    /// Records that gave no fix because they were malformed or out of range.
-    pub rejected: Reasons,
 }
 
 impl AprsDecoder {
@@ -57,13 +54,10 @@ impl AprsDecoder {
         packet: Result<Packet, AprsError>,
         received_at_ms: i64,
     ) -> Vec<Observation> {
-        self.records += 1;
+        self.tally.records += 1;
         let p = match packet {
             Ok(p) => p,
-            Err(e) => {
-                self.rejected.add(e.reason());
-                return Vec::new();
-            }
+            Err(e) => return self.tally.reject(e.reason()),
         };
         while self
             .recent
@@ -83,8 +77,7 @@ impl AprsDecoder {
         self.recent
             .push_back((received_at_ms, p.source.clone(), p.info.clone()));
         if !self.payloads.contains(&p.source) {
-            self.others += 1;
-            return Vec::new();
+            return self.tally.other();
         }
         // A report states only its time of day (or day and time): it is dated nearest to
         // where this source's clock should be now, so a recorded feed played through a
@@ -117,29 +110,18 @@ impl AprsDecoder {
                     self.clocks.retain(|(s, ..)| *s != p.source);
                     self.clocks.push((p.source.clone(), received_at_ms, t));
                 }
-                self.fixes += 1;
-                vec![Observation::PayloadFix {
-                    source,
-                    fix: pos.fix(received_at_ms),
-                }]
+                self.tally.fix(source, pos.fix(received_at_ms))
             }
             Ok(None) => {
                 self.other_kinds += 1;
                 Vec::new()
             }
-            Err(e) => {
-                self.rejected.add(e.reason());
-                Vec::new()
-            }
+            Err(e) => self.tally.reject(e.reason()),
         }
     }
 
     pub fn counters(&self) -> CodecCounters {
-        CodecCounters {
-            records: self.records,
-            bad_checksum: 0,
-            malformed: self.rejected.total(),
-        }
+        self.tally.counters()
     }
 }
 
@@ -232,7 +214,7 @@ impl RecordDecoder for Tnc2Lines {
     }
 
     fn rejected(&self) -> Reasons {
-        self.aprs.rejected.clone()
+        self.aprs.tally.rejected.clone()
     }
 }
 
@@ -336,8 +318,8 @@ impl Codec for KissCodec {
     fn flush(&mut self, received_at_ms: i64, out: &mut Vec<Ingested>) {
         if !self.partial.is_empty() {
             let data = std::mem::take(&mut self.partial);
-            self.decoder.records += 1;
-            self.decoder.rejected.add("cut_short");
+            self.decoder.tally.records += 1;
+            self.decoder.tally.rejected.add("cut_short");
             out.push(Ingested {
                 received_at_ms,
                 data,
@@ -351,7 +333,7 @@ impl Codec for KissCodec {
     }
 
     fn rejected(&self) -> Reasons {
-        self.decoder.rejected.clone()
+        self.decoder.tally.rejected.clone()
     }
 }
 
@@ -419,7 +401,7 @@ mod tests {
         );
         assert_eq!(out.len(), 2);
         assert_eq!(fixes(&out), 0);
-        assert_eq!(codec.decoder.aprs.others, 1);
+        assert_eq!(codec.decoder.aprs.tally.others, 1);
         assert_eq!(codec.decoder.comments, 1);
     }
 
@@ -453,7 +435,7 @@ mod tests {
         }
         codec.flush(0, &mut out);
         assert_eq!(fixes(&out), 1);
-        assert_eq!(codec.decoder.rejected.get("bad_ax25"), 1);
+        assert_eq!(codec.decoder.tally.rejected.get("bad_ax25"), 1);
         let all: Vec<u8> = out.iter().flat_map(|r| r.data.clone()).collect();
         assert_eq!(all, stream);
     }

@@ -5,6 +5,7 @@ use std::collections::BTreeSet;
 
 use super::range::Reasons;
 use super::{Ingested, Observation};
+use homeward_wire::{Fix, Source};
 
 /// Names of the record streams (a raw record's `link`); each says how its bytes decode.
 /// One link of each kind at a time.
@@ -80,6 +81,43 @@ pub struct CodecCounters {
     pub records: u64,
     pub bad_checksum: u64,
     pub malformed: u64,
+}
+
+/// What a decoder of payload reports counts, each step giving what the record gives:
+/// records read, fixes kept, records that are not ours, and why records gave no fix.
+#[derive(Debug, Clone, Default)]
+pub struct Tally {
+    pub records: u64,
+    pub fixes: u64,
+    /// Records of another payload or station (for JSON sources also those with no position).
+    pub others: u64,
+    pub rejected: Reasons,
+}
+
+impl Tally {
+    pub fn fix(&mut self, source: Source, fix: Fix) -> Vec<Observation> {
+        self.fixes += 1;
+        vec![Observation::PayloadFix { source, fix }]
+    }
+
+    pub fn other(&mut self) -> Vec<Observation> {
+        self.others += 1;
+        Vec::new()
+    }
+
+    pub fn reject(&mut self, reason: &'static str) -> Vec<Observation> {
+        self.rejected.add(reason);
+        Vec::new()
+    }
+
+    /// As link health, for sources without a checksum: every rejection is malformed.
+    pub fn counters(&self) -> CodecCounters {
+        CodecCounters {
+            records: self.records,
+            bad_checksum: 0,
+            malformed: self.rejected.total(),
+        }
+    }
 }
 
 pub trait Codec: Send + 'static {

@@ -8,7 +8,7 @@ use homeward_wire::{Fix, Source};
 use serde_json::Value;
 
 use super::aprs::nearest_time_of_day;
-use super::codec::{Codec, CodecCounters, Datagrams, Lines, Payloads, RecordDecoder};
+use super::codec::{Codec, CodecCounters, Datagrams, Lines, Payloads, RecordDecoder, Tally};
 use super::range::{self, Reasons, Rejected};
 use super::Observation;
 
@@ -171,10 +171,7 @@ pub fn codec(format: Format, payloads: Payloads) -> Box<dyn Codec> {
 pub struct JsonDecoder {
     format: Format,
     payloads: Payloads,
-    pub records: u64,
-    pub fixes: u64,
-    pub others: u64,
-    pub rejected: Reasons,
+    pub tally: Tally,
 }
 
 impl Default for JsonDecoder {
@@ -182,10 +179,7 @@ impl Default for JsonDecoder {
         Self {
             format: Format::PayloadSummary,
             payloads: Payloads::all(),
-            records: 0,
-            fixes: 0,
-            others: 0,
-            rejected: Reasons::default(),
+            tally: Tally::default(),
         }
     }
 }
@@ -194,7 +188,7 @@ impl RecordDecoder for JsonDecoder {
     const MAX_BYTES: usize = MAX_LINE_BYTES;
 
     fn record(&mut self, data: &[u8], received_at_ms: i64) -> Vec<Observation> {
-        self.records += 1;
+        self.tally.records += 1;
         let decoded = match self.format {
             Format::PayloadSummary => payload_summary(data, received_at_ms),
             Format::Gpsd => gpsd_report(data.trim_ascii(), received_at_ms)
@@ -208,30 +202,19 @@ impl RecordDecoder for JsonDecoder {
             Ok(Some((source, fix)))
                 if self.format == Format::Gpsd || self.payloads.contains(source.as_str()) =>
             {
-                self.fixes += 1;
-                vec![Observation::PayloadFix { source, fix }]
+                self.tally.fix(source, fix)
             }
-            Ok(_) => {
-                self.others += 1;
-                Vec::new()
-            }
-            Err(e) => {
-                self.rejected.add(e.reason());
-                Vec::new()
-            }
+            Ok(_) => self.tally.other(),
+            Err(e) => self.tally.reject(e.reason()),
         }
     }
 
     fn counters(&self) -> CodecCounters {
-        CodecCounters {
-            records: self.records,
-            bad_checksum: 0,
-            malformed: self.rejected.total(),
-        }
+        self.tally.counters()
     }
 
     fn rejected(&self) -> Reasons {
-        self.rejected.clone()
+        self.tally.rejected.clone()
     }
 }
 

@@ -9,7 +9,7 @@ use chrono::{NaiveTime, TimeZone, Utc};
 use homeward_wire::Fix;
 
 use super::aprs::nearest_time_of_day;
-use super::codec::{CodecCounters, Lines, Payloads, RecordDecoder};
+use super::codec::{CodecCounters, Lines, Payloads, RecordDecoder, Tally};
 use super::range::{self, Reasons, Rejected};
 use super::Observation;
 
@@ -251,30 +251,23 @@ impl UkhasCodec {
 pub struct UkhasLines {
     payloads: Payloads,
     layouts: BTreeMap<String, Layout>,
-    pub records: u64,
-    pub fixes: u64,
-    /// Sentences of payloads that are not ours.
-    pub others: u64,
-    pub rejected: Reasons,
+    /// Its `others` are sentences of payloads that are not ours.
+    pub tally: Tally,
 }
 
 impl RecordDecoder for UkhasLines {
     const MAX_BYTES: usize = MAX_LINE_BYTES;
 
     fn record(&mut self, data: &[u8], received_at_ms: i64) -> Vec<Observation> {
-        self.records += 1;
+        self.tally.records += 1;
         let text = String::from_utf8_lossy(data);
         let decoded = decode_line(text.trim(), &self.layouts).and_then(|r| {
             let source = super::range::payload_source(&r.callsign)?;
             Ok((source, r))
         });
         match decoded {
-            Ok((_, r)) if !self.payloads.contains(&r.callsign) => {
-                self.others += 1;
-                Vec::new()
-            }
+            Ok((_, r)) if !self.payloads.contains(&r.callsign) => self.tally.other(),
             Ok((source, r)) => {
-                self.fixes += 1;
                 let time_ms = match r.time {
                     Some(tod) => Utc
                         .timestamp_millis_opt(received_at_ms)
@@ -282,36 +275,31 @@ impl RecordDecoder for UkhasLines {
                         .map_or(received_at_ms, |at| nearest_time_of_day(at, tod)),
                     None => received_at_ms,
                 };
-                vec![Observation::PayloadFix {
-                    source,
-                    fix: Fix {
-                        time_ms,
-                        lat_deg: r.lat_deg,
-                        lon_deg: r.lon_deg,
-                        alt_m: r.alt_m,
-                        course_deg: None,
-                        speed_mps: None,
-                    },
-                }]
+                let fix = Fix {
+                    time_ms,
+                    lat_deg: r.lat_deg,
+                    lon_deg: r.lon_deg,
+                    alt_m: r.alt_m,
+                    course_deg: None,
+                    speed_mps: None,
+                };
+                self.tally.fix(source, fix)
             }
-            Err(e) => {
-                self.rejected.add(e.reason());
-                Vec::new()
-            }
+            Err(e) => self.tally.reject(e.reason()),
         }
     }
 
     fn counters(&self) -> CodecCounters {
-        let bad = self.rejected.get(UkhasError::BadChecksum.reason());
+        let bad = self.tally.rejected.get(UkhasError::BadChecksum.reason());
         CodecCounters {
-            records: self.records,
+            records: self.tally.records,
             bad_checksum: bad,
-            malformed: self.rejected.total() - bad,
+            malformed: self.tally.rejected.total() - bad,
         }
     }
 
     fn rejected(&self) -> Reasons {
-        self.rejected.clone()
+        self.tally.rejected.clone()
     }
 }
 
