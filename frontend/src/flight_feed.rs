@@ -137,7 +137,7 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         }
     }
     if let Some(m) = s.map.as_mut() {
-        m.primary = primary.clone();
+        m.set_primary(&primary);
     }
     s.primary = primary;
     for (source, from_ms, fixes) in tracks {
@@ -159,8 +159,9 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     if new_flight || s.flight_start_ms.is_none() {
         s.flight_start_ms = first_ms;
     }
+    let mut recheck = false;
     for (source, fix) in pending {
-        apply_fix(&mut s, id, &source, fix);
+        recheck |= apply_fix(&mut s, id, &source, fix);
     }
     dispatch.dispatch(Action::Shown(id));
     dispatch.dispatch(Action::Events(events));
@@ -177,6 +178,10 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
     }
     publish(&s, &dispatch, true);
     publish_apart(&s, &dispatch);
+    drop(s);
+    if recheck {
+        recheck_primary(&shared, &dispatch);
+    }
 }
 
 /// Shows the flight as it was at `cut_ms` (a replay starting or seeking): the tracks are
@@ -219,11 +224,16 @@ pub async fn show_until(
             m.set_track(source.as_str(), fixes, false);
         }
     }
+    let mut recheck = false;
     for (source, fix) in std::mem::take(&mut s.pending) {
-        apply_fix(&mut s, flight_id, &source, fix);
+        recheck |= apply_fix(&mut s, flight_id, &source, fix);
     }
     publish(&s, &dispatch, true);
     publish_apart(&s, &dispatch);
+    drop(s);
+    if recheck {
+        recheck_primary(&shared, &dispatch);
+    }
 }
 
 /// The shown fixes followed by the fetched ones that are newer than the last shown: what
@@ -238,30 +248,49 @@ pub fn refilled(shown: &[Fix], fetched: Vec<Fix>) -> Vec<Fix> {
 /// How far the sources are from the primary, for the status panel.
 pub fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
     let Some(m) = s.map.as_ref() else { return };
-    let lasts: Vec<(&str, &Fix)> = s
+    let tracks: Vec<(&str, &[Fix])> = s
         .sources
         .iter()
-        .filter_map(|x| Some((x.as_str(), m.last(x.as_str())?)))
+        .map(|x| (x.as_str(), m.fixes(x.as_str())))
         .collect();
-    dispatch.dispatch(Action::Apart(telemetry::apart(&s.primary, &lasts, m.units)));
+    dispatch.dispatch(Action::Apart(telemetry::apart(
+        &s.primary, &tracks, m.units,
+    )));
 }
 
-/// Draws one live fix of the shown flight (newer than what is drawn).
-fn apply_fix(s: &mut Shared, flight_id: i64, source: &Source, fix: Fix) {
+/// Draws one live fix of the shown flight (newer than what is drawn). True when the fix
+/// may change the flight's primary as the server picks it (the configured source once it
+/// is heard, else the tracker or payload with most fixes): it comes from a tracker or
+/// payload not heard before, or one that now has one fix more than the primary.
+fn apply_fix(s: &mut Shared, flight_id: i64, source: &Source, fix: Fix) -> bool {
     if s.flight_id != Some(flight_id) {
-        return;
+        return false;
     }
-    if !s.sources.contains(source) {
+    let candidate = !matches!(source, Source::Chase | Source::Autopilot);
+    let new = !s.sources.contains(source);
+    if new {
         s.sources.push(source.clone());
     }
     if source.as_str() == s.primary {
         if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
-            return;
+            return false;
         }
         s.tracker.push(fix.clone());
     }
-    if let Some(m) = s.map.as_mut() {
-        m.push(source.as_str(), fix);
+    let Some(m) = s.map.as_mut() else {
+        return false;
+    };
+    m.push(source.as_str(), fix);
+    let overtakes = m.fixes(source.as_str()).len() == m.fixes(&s.primary).len() + 1;
+    candidate && source.as_str() != s.primary && (new || overtakes)
+}
+
+/// Asks the server again which source is the flight's primary (and reloads the tracks if
+/// it changed), unless a load is under way.
+fn recheck_primary(shared: &SharedRef, dispatch: &UseReducerDispatcher<Ui>) {
+    let load = !std::mem::replace(&mut shared.borrow_mut().loading, true);
+    if load {
+        wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
     }
 }
 
@@ -303,30 +332,33 @@ pub fn on_live(msg: LiveMessage, shared: &SharedRef, dispatch: &UseReducerDispat
             if report {
                 dispatch.dispatch(Action::LiveSeen(flight_id, now));
             }
-            let reload = {
+            let (reload, recheck) = {
                 let mut s = shared.borrow_mut();
                 if s.loading {
                     s.pending.push((source, fix));
-                    false
+                    (false, false)
                 } else if s.flight_id == Some(flight_id) {
-                    apply_fix(&mut s, flight_id, &source, fix);
+                    let recheck = apply_fix(&mut s, flight_id, &source, fix);
                     if source.as_str() == s.primary {
                         publish(&s, dispatch, false);
                     }
                     if source != Source::Autopilot {
                         publish_apart(&s, dispatch);
                     }
-                    false
+                    (false, recheck)
                 } else if s.follow_newest && s.flight_id.is_none_or(|id| flight_id > id) {
                     s.loading = true;
                     s.pending.push((source, fix));
-                    true
+                    (true, false)
                 } else {
-                    false
+                    (false, false)
                 }
             };
             if reload {
                 wasm_bindgen_futures::spawn_local(load_flight(shared.clone(), dispatch.clone()));
+            }
+            if recheck {
+                recheck_primary(shared, dispatch);
             }
         }
         LiveMessage::Status { flight_id, status } => {

@@ -245,7 +245,7 @@ pub struct MapView {
     /// Keep the payload in the middle of the map.
     follow: bool,
     /// The source that is the payload: followed, its position written beside its marker.
-    pub primary: String,
+    primary: String,
     /// The predicted landing: the plan's, moved to the live prediction's when there is one.
     landing: Marker,
     chase: Option<Marker>,
@@ -753,6 +753,20 @@ impl MapView {
         }
     }
 
+    /// Makes `source` the payload; the old and new payloads' markers are redrawn as the
+    /// other kind when their tracks are next set.
+    pub fn set_primary(&mut self, source: &str) {
+        if self.primary == source {
+            return;
+        }
+        for s in [&self.primary, source] {
+            if let Some(m) = self.live.get_mut(s).and_then(|t| t.position.take()) {
+                m.remove();
+            }
+        }
+        self.primary = source.to_string();
+    }
+
     /// Drops every live track (a different flight is shown).
     pub fn clear_tracks(&mut self) {
         for (_, t) in self.live.drain() {
@@ -789,9 +803,9 @@ impl MapView {
         }
     }
 
-    /// A source's newest fix drawn.
-    pub fn last(&self, source: &str) -> Option<&Fix> {
-        self.live.get(source)?.fixes.last()
+    /// A source's fixes drawn, oldest first.
+    pub fn fixes(&self, source: &str) -> &[Fix] {
+        self.live.get(source).map_or(&[], |t| &t.fixes)
     }
 
     /// Centres on a newly shown flight at the zoom used to follow one.

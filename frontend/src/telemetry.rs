@@ -162,19 +162,24 @@ pub fn chase_leg(car: (f64, f64), car_speed_mps: Option<f64>, to: (f64, f64)) ->
 }
 
 /// Cross-check of a flight's sources: how far each source's newest fix is from the
-/// primary's newest, in the order given ("W3EAX-10 ↔ W3EAX-11 87 m · W3EAX-10 ↔ chase
-/// 6.12 km"). Two trackers on one balloon should agree; the chase car's figure is how far
-/// it has to go. The autopilot rides the payload and is left out; empty until the primary
-/// and another source have a fix. Text, not numbers, for the console's wasm budget.
-pub fn apart(primary: &str, lasts: &[(&str, &Fix)], u: Units) -> String {
+/// primary's fix nearest to it in time, the server's rule (`/api/flights/{id}/sources`),
+/// in the order given ("W3EAX-10 ↔ W3EAX-11 87 m · W3EAX-10 ↔ chase 6.12 km"). Two trackers
+/// on one balloon should agree; their newest fixes may be minutes apart. The autopilot
+/// rides the payload and is left out; empty until the primary and another source have a
+/// fix. Text, not numbers, for the console's wasm budget.
+pub fn apart(primary: &str, tracks: &[(&str, &[Fix])], u: Units) -> String {
     let mut text = String::new();
-    let Some((_, p)) = lasts.iter().find(|(s, _)| *s == primary) else {
+    let Some((_, p)) = tracks.iter().find(|(s, _)| *s == primary) else {
         return text;
     };
-    for (s, f) in lasts
+    for (s, f) in tracks
         .iter()
         .filter(|(s, _)| *s != primary && *s != "autopilot")
+        .filter_map(|(s, t)| Some((s, t.last()?)))
     {
+        let Some(p) = homeward_wire::nearest_in_time(p, f.time_ms) else {
+            continue;
+        };
         let d = ground_distance_m(p.lat_deg, p.lon_deg, f.lat_deg, f.lon_deg);
         if !text.is_empty() {
             text.push_str(" · ");
@@ -312,14 +317,18 @@ mod tests {
     }
 
     #[test]
-    fn each_source_is_measured_from_the_primary_and_the_autopilot_is_left_out() {
-        let (p, q, car, ap) = (
-            fix(0, 39.0, -104.0, 9000.0),
-            fix(5, 39.001, -104.0, 9010.0),
-            fix(3, 38.0, -104.0, 1600.0),
-            fix(4, 39.5, -104.0, 9000.0),
-        );
-        let lasts = [
+    fn each_source_is_measured_from_the_primary_fix_nearest_in_time_and_the_autopilot_is_left_out()
+    {
+        // The primary was at 39° at t = 5 s and has moved 1° north since.
+        let p = [
+            fix(0, 38.5, -104.0, 9000.0),
+            fix(5, 39.0, -104.0, 9000.0),
+            fix(60, 40.0, -104.0, 9000.0),
+        ];
+        let q = [fix(4, 39.001, -104.0, 9010.0)];
+        let car = [fix(3, 38.0, -104.0, 1600.0), fix(6, 38.0, -104.0, 1600.0)];
+        let ap = [fix(4, 39.5, -104.0, 9000.0)];
+        let tracks: [(&str, &[Fix]); 4] = [
             ("W3EAX-11", &q),
             ("chase", &car),
             ("autopilot", &ap),
@@ -327,14 +336,14 @@ mod tests {
         ];
         // 0.001° and 1° of latitude: 111.195 m and 111.195 km.
         assert_eq!(
-            apart("W3EAX-10", &lasts, Units::Metric),
+            apart("W3EAX-10", &tracks, Units::Metric),
             "W3EAX-10 ↔ W3EAX-11 111 m · W3EAX-10 ↔ chase 111.20 km"
         );
         assert_eq!(
-            apart("W3EAX-10", &lasts, Units::Imperial),
+            apart("W3EAX-10", &tracks, Units::Imperial),
             "W3EAX-10 ↔ W3EAX-11 365 ft · W3EAX-10 ↔ chase 69.09 mi"
         );
-        assert_eq!(apart("LetFik2", &lasts, Units::Metric), "");
+        assert_eq!(apart("LetFik2", &tracks, Units::Metric), "");
     }
 
     #[test]

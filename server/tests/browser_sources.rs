@@ -1,8 +1,10 @@
 //! Several sources of one flight in the console: the NS-95 balloon's two APRS trackers
 //! (real packets over a TNC2 serial port) and a chase car (NMEA on its own port) are drawn
 //! as their own tracks in their own colours, the status panel follows the primary payload
-//! (there is no NMEA tracker) and shows how far each source is from it, updated live as a
-//! new packet arrives.
+//! (there is no NMEA tracker) and shows how far each source is from it by the server's rule
+//! (the newest fix against the primary's nearest in time), updated live as a new packet
+//! arrives; when the server's primary changes (the configured one is heard after another),
+//! the console follows it.
 
 mod support;
 
@@ -10,6 +12,10 @@ use std::time::Duration;
 
 use support::browser::Browser;
 use support::{epoch, ns95_packets, track, wait_for, wait_until, FakeSerial, Server};
+use tokio::sync::Mutex;
+
+/// One browser at a time: the tests' timings assume the machine is not shared by two.
+static TURN: Mutex<()> = Mutex::const_new(());
 
 const STATE: &str = "const stroke = n => { \
       const p = document.querySelector('path.hw-track-' + n); \
@@ -20,15 +26,6 @@ const STATE: &str = "const stroke = n => { \
     return { ten: stroke('W3EAX-10'), eleven: stroke('W3EAX-11'), chase: stroke('chase'), \
       apart: a ? a.textContent : '', fixes: s ? +s.dataset.fixes : 0, \
       lat: s ? s.dataset.lat : '', payload: payload ? payload.className : '' };";
-
-/// Great-circle distance on the mean Earth sphere (6,371,008.8 m), m.
-fn haversine_m(a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (p1, p2) = (a.0.to_radians(), b.0.to_radians());
-    let dp = p2 - p1;
-    let dl = (b.1 - a.1).to_radians();
-    let h = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
-    2.0 * 6_371_008.8 * h.sqrt().asin()
-}
 
 /// The figures of the panel's "A ↔ B 833 m · A ↔ C 6.12 km" as (A, B, metres, rounding m).
 fn figures(text: &str) -> Vec<(String, String, f64, f64)> {
@@ -49,18 +46,23 @@ fn figures(text: &str) -> Vec<(String, String, f64, f64)> {
         .collect()
 }
 
-/// Distances from `primary`'s newest stored fix to each of `others`', m.
-async fn expected(server: &Server, id: i64, primary: &str, others: &[&str]) -> Vec<f64> {
-    let last = |f: Vec<homeward_wire::Fix>| {
-        let l = f.last().expect("a fix").clone();
-        (l.lat_deg, l.lon_deg)
-    };
-    let p = last(track(server, id, primary).await);
-    let mut out = Vec::new();
-    for o in others {
-        out.push(haversine_m(p, last(track(server, id, o).await)));
-    }
-    out
+/// The server's distances of each of `others` from the primary (`/sources`: a source's
+/// newest fix against the primary's fix nearest in time), m.
+async fn expected(server: &Server, id: i64, others: &[&str]) -> Vec<f64> {
+    let s: homeward_wire::FlightSources = server
+        .get_json(&format!("/api/flights/{id}/sources"))
+        .await
+        .expect("the flight's sources");
+    others
+        .iter()
+        .map(|o| {
+            s.sources
+                .iter()
+                .find(|x| x.source.as_str() == *o)
+                .and_then(|x| x.distance_to_primary_m)
+                .unwrap_or_else(|| panic!("{o} measured from the primary: {s:?}"))
+        })
+        .collect()
 }
 
 fn agrees(shown: &[(String, String, f64, f64)], want: &[(&str, f64)]) -> bool {
@@ -72,6 +74,7 @@ fn agrees(shown: &[(String, String, f64, f64)], want: &[(&str, f64)]) -> bool {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
+    let _turn = TURN.lock().await;
     let dir = tempfile::tempdir().unwrap();
     let mut tnc = FakeSerial::new();
     let mut car = FakeSerial::new();
@@ -140,7 +143,7 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
             .contains("hw-position-W3EAX-10"),
         "{v}"
     );
-    let d = expected(&server, id, "W3EAX-10", &["W3EAX-11", "chase"]).await;
+    let d = expected(&server, id, &["W3EAX-11", "chase"]).await;
     let shown = figures(v["apart"].as_str().unwrap());
     assert!(
         agrees(&shown, &[("W3EAX-11", d[0]), ("chase", d[1])]),
@@ -154,7 +157,7 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
         (track(&server, id, "W3EAX-11").await.len() == 3).then_some(())
     })
     .await;
-    let d2 = expected(&server, id, "W3EAX-10", &["W3EAX-11"]).await[0];
+    let d2 = expected(&server, id, &["W3EAX-11"]).await[0];
     assert!(
         (d2 - d[0]).abs() > 100.0,
         "the later fix is elsewhere: {d2} m, was {d:?}"
@@ -183,5 +186,81 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
         },
     )
     .await;
+    browser.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_console_follows_the_primary_the_server_picks_when_it_changes() {
+    let _turn = TURN.lock().await;
+    let dir = tempfile::tempdir().unwrap();
+    // W3EAX-10 is the configured primary (the first callsign), but W3EAX-11 is heard first.
+    let (server, mut tnc) = Server::start_on_tnc(dir.path(), &["W3EAX-10", "W3EAX-11"]);
+    let browser = Browser::start().await;
+    browser.client.goto(&server.base).await.unwrap();
+    let follows = |call: &'static str, n: u64| {
+        move |v: &serde_json::Value| {
+            v["fixes"] == n
+                && v["payloads"] == 1
+                && v["payload"].as_str().is_some_and(|p| {
+                    p.split_whitespace()
+                        .any(|c| c == format!("hw-position-{call}"))
+                })
+        }
+    };
+    let state = format!(
+        "const v = (() => {{ {STATE} }})(); \
+        v.payloads = document.querySelectorAll('.hw-payload').length; return v;"
+    );
+    for p in ns95_packets("W3EAX-11", 3) {
+        tnc.write(format!("{p}\r\n").as_bytes());
+    }
+    let id = server.wait_for_flight().await;
+    let first = browser
+        .settled(
+            "the console on W3EAX-11, the only one heard",
+            30,
+            &state,
+            follows("W3EAX-11", 2),
+        )
+        .await;
+
+    // The configured primary starts reporting: the server picks it at its first fix.
+    for p in ns95_packets("W3EAX-10", 5) {
+        tnc.write(format!("{p}\r\n").as_bytes());
+    }
+    wait_for(
+        Duration::from_secs(20),
+        "W3EAX-10 the server's primary",
+        || async {
+            let s: homeward_wire::FlightSources = server
+                .get_json(&format!("/api/flights/{id}/sources"))
+                .await?;
+            let n = s
+                .sources
+                .iter()
+                .find(|x| x.source.as_str() == "W3EAX-10")?
+                .fixes;
+            (s.primary.as_ref().map(|p| p.as_str()) == Some("W3EAX-10") && n == 5).then_some(())
+        },
+    )
+    .await;
+    let v = browser
+        .settled("the console on W3EAX-10", 30, &state, |v| {
+            follows("W3EAX-10", 5)(v)
+                && v["apart"]
+                    .as_str()
+                    .is_some_and(|a| a.starts_with("W3EAX-10 ↔ W3EAX-11"))
+        })
+        .await;
+    let primary = track(&server, id, "W3EAX-10").await;
+    let lat = format!("{:.6}", primary.last().unwrap().lat_deg);
+    assert_eq!(v["lat"], lat.as_str(), "{v}");
+    let d = expected(&server, id, &["W3EAX-11"]).await;
+    let shown = figures(v["apart"].as_str().unwrap());
+    assert!(
+        agrees(&shown, &[("W3EAX-11", d[0])]),
+        "{shown:?} against {d:?}"
+    );
+    println!("console: {first} then {v}");
     browser.close().await;
 }

@@ -159,16 +159,7 @@ async fn a_target_out_of_reach_of_the_descent_raises_an_event_with_the_best_land
 #[tokio::test(flavor = "multi_thread")]
 async fn a_payload_named_in_lower_case_is_the_primary_live_planning_follows() {
     let dir = tempfile::tempdir().unwrap();
-    let mut tnc = FakeSerial::new();
-    let server = Server::start(
-        dir.path(),
-        &[
-            "--tracker",
-            &format!("tnc2:{}", tnc.path),
-            "--callsign",
-            "w3eax-11",
-        ],
-    );
+    let (server, mut tnc) = Server::start_on_tnc(dir.path(), &["w3eax-11"]);
     let (mut ws, _) = tokio_tungstenite::connect_async(server.ws_url("/api/live"))
         .await
         .unwrap();

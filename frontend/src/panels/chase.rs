@@ -111,7 +111,7 @@ pub fn payload(ui: &Ui, dispatch: &UseReducerDispatcher<Ui>) -> Html {
                 </div>
             }
             if !ui.apart.is_empty() {
-                <div id="apart" class="times" title="distance of each source's newest fix from the primary's">
+                <div id="apart" class="times" title="distance of each source's newest fix from the primary's fix nearest to it in time (as the server's /sources)">
                     { ui.apart.clone() }</div>
             }
             <div id="times" class="times" data-source={source}>

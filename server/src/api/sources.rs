@@ -2,7 +2,7 @@
 
 use axum::extract::State;
 use homeward_planner::geo::ground_distance_m;
-use homeward_wire::{Fix, FlightSources, Source, SourceSummary};
+use homeward_wire::{nearest_in_time, Fix, FlightSources, Source, SourceSummary};
 use serde::Deserialize;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
@@ -95,16 +95,6 @@ async fn sources(
     Ok(Json(cross_check(id, primary, tracks)))
 }
 
-/// The fix of `track` (in time order) nearest to `time_ms`.
-fn nearest(track: &[Fix], time_ms: i64) -> Option<&Fix> {
-    let i = track.partition_point(|f| f.time_ms < time_ms);
-    [i.checked_sub(1), Some(i)]
-        .into_iter()
-        .flatten()
-        .filter_map(|i| track.get(i))
-        .min_by_key(|f| (f.time_ms - time_ms).abs())
-}
-
 /// Each source's newest fix against the primary's fix nearest in time. By default the
 /// primary is the source with most fixes among the tracker and the payloads (never the
 /// chase car or the autopilot).
@@ -130,7 +120,7 @@ fn cross_check(
         .filter_map(|(source, track)| {
             let last = track.last()?.clone();
             let other = (Some(&source) != primary.as_ref())
-                .then(|| nearest(&primary_track, last.time_ms))
+                .then(|| nearest_in_time(&primary_track, last.time_ms))
                 .flatten();
             Some(SourceSummary {
                 distance_to_primary_m: other

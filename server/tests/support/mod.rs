@@ -174,6 +174,18 @@ impl Server {
         (server, tracker, vehicle)
     }
 
+    /// Starts the server on a TNC2 tracker PTY hearing APRS `callsigns` (the first the
+    /// configured primary).
+    pub fn start_on_tnc(data_dir: &Path, callsigns: &[&str]) -> (Server, FakeSerial) {
+        let tnc = FakeSerial::new();
+        let mut args = vec!["--tracker".to_string(), format!("tnc2:{}", tnc.path)];
+        for c in callsigns {
+            args.extend(["--callsign".to_string(), c.to_string()]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        (Server::start(data_dir, &args), tnc)
+    }
+
     /// The access token the server created in its data folder.
     pub fn token(&self) -> String {
         std::fs::read_to_string(self.data_dir.join("token"))

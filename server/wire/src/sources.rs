@@ -31,3 +31,15 @@ pub struct SourceSummary {
     /// Time between those two fixes, ms.
     pub time_apart_ms: Option<i64>,
 }
+
+/// The fix of `track` (in time order) nearest in time to `time_ms`: what another source's
+/// newest fix is compared with (`SourceSummary::distance_to_primary_m`, the console's
+/// distances alike), as two trackers' newest fixes may be minutes apart.
+pub fn nearest_in_time(track: &[Fix], time_ms: i64) -> Option<&Fix> {
+    let i = track.partition_point(|f| f.time_ms < time_ms);
+    [i.checked_sub(1), Some(i)]
+        .into_iter()
+        .flatten()
+        .filter_map(|i| track.get(i))
+        .min_by_key(|f| (f.time_ms - time_ms).abs())
+}
