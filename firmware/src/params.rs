@@ -82,9 +82,10 @@ param_table! {
     MinGsMps = "MIN_GS", 1.0, 0.0, 10.0, "m/s";
     /// GPS serial speed, applied at boot: 4800 (Garmin GPS 18, thesis §5.4) or 9600.
     GpsBaud = "GPS_BAUD", 4800.0, 4800.0, 9600.0, "baud";
-    /// Prior true airspeed in straight flight, until the wind fit measures it (the thesis
-    /// parafoil's sea-level trim, eq. 2.8): scales the fit's conditioning test and bounds.
-    AirspeedMps = "AIRSPEED_MPS", 12.7, 1.0, 40.0, "m/s";
+    /// Prior horizontal airspeed in straight flight at sea level, until the wind fit measures
+    /// it: what the fit measures, so SINK_MPS × fitted / prior is the sink (the thesis
+    /// parafoil's trim, eq. 2.8: 12.74 m/s along a 18.4° glide path, 12.09 horizontal).
+    AirspeedMps = "AIRSPEED_MPS", 12.1, 1.0, 40.0, "m/s";
     /// Memory of the wind fit: fixes this old weigh e⁻¹ (the wind changes with height).
     WindTauS = "WIND_TAU_S", 120.0, 5.0, 600.0, "s";
     /// Guidance on the target leg: 0 = the thesis (seek, then spiral over the target and below
