@@ -28,6 +28,14 @@ const MIN_SPREAD: f32 = 0.005;
 /// Time constant of the along-heading wind correction, s: a few fixes of GPS velocity noise
 /// averaged, quick against the ~100 m of height a canopy sinks in it.
 const CORRECT_TAU_S: f32 = 8.0;
+/// The wind's change with height is sampled from the circle fit every this much descent, m:
+/// long against the fit's noise, short against the ~1 km a pattern descends.
+const SHEAR_STEP_M: f32 = 300.0;
+/// Each sample moves the shear estimate this far toward what it measured (a memory of a few
+/// hundred metres of descent).
+const SHEAR_GAIN: f32 = 0.5;
+/// Larger shears (1/s, m/s per m) are taken as fit noise and clipped: 10 m/s per km.
+const SHEAR_MAX: f32 = 0.01;
 /// The estimates, and the running sums behind them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirData {
@@ -48,6 +56,12 @@ pub struct AirData {
     pub fitted: bool,
     /// Fits accepted since the canopy opened.
     pub fits: u16,
+    /// The wind's change with height (north, east), 1/s: how much stronger the wind is per
+    /// metre higher, from the fits along the descent (0 until two are 100 m apart).
+    pub shear: (f32, f32),
+    /// The fit wind (north, east) and the height (m) of the last shear sample; NaN height
+    /// before the first.
+    shear_ref: (f32, f32, f32),
 }
 
 /// As `new` (a derived default would start the airspeed at 0 × the prior).
@@ -70,6 +84,30 @@ impl AirData {
             airspeed_ratio: 1.0,
             fitted: false,
             fits: 0,
+            shear: (0.0, 0.0),
+            shear_ref: (0.0, 0.0, f32::NAN),
+        }
+    }
+
+    /// Samples the shear at this fix's height (m, any datum) when the fit is good and the
+    /// vehicle has sunk SHEAR_STEP_M since the last sample. Called in turns only: on straight
+    /// legs the fit holds old fixes and learns nothing of the wind lower down.
+    #[inline(never)]
+    pub fn learn_shear(&mut self, height_m: f32) {
+        if !self.fitted {
+            return;
+        }
+        let (wn, we, h0) = self.shear_ref;
+        let dh = h0 - height_m;
+        // A first sample (NaN reference) only sets the reference.
+        if !(dh < SHEAR_STEP_M) {
+            if dh.is_finite() {
+                let (fn_, fe) = self.fit_wind;
+                let g = |w0: f32, w: f32| ((w0 - w) / dh).clamp(-SHEAR_MAX, SHEAR_MAX);
+                self.shear.0 += SHEAR_GAIN * (g(wn, fn_) - self.shear.0);
+                self.shear.1 += SHEAR_GAIN * (g(we, fe) - self.shear.1);
+            }
+            self.shear_ref = (self.fit_wind.0, self.fit_wind.1, height_m);
         }
     }
 
@@ -171,6 +209,22 @@ mod tests {
             let (s, c) = sin_cos((k as f32 * rate_dps).to_radians());
             air.update((wn + va * c, we + va * s), 1.0, false, p);
         }
+    }
+
+    #[test]
+    fn circling_down_through_a_wind_that_weakens_lower_down_measures_its_shear() {
+        let p = Params::defaults();
+        let mut air = AirData::new();
+        // 4 m/s of sink from 2,500 m through an eastward wind 2 m/s + 4 m/s per km of height.
+        for k in 0..500u32 {
+            let h = 2500.0 - 4.0 * k as f32;
+            let (s, c) = sin_cos((k as f32 * 12.0).to_radians());
+            let we = 2.0 + 0.004 * h;
+            air.update((12.0 * c, we + 12.0 * s), 1.0, false, &p);
+            air.learn_shear(h);
+        }
+        assert!((air.shear.1 - 0.004).abs() < 0.001, "{:?}", air.shear);
+        assert!(air.shear.0.abs() < 0.001, "{:?}", air.shear);
     }
 
     #[test]

@@ -174,6 +174,7 @@ impl Guidance {
             ground: self.ground,
             airspeed_mps: self.air.airspeed_mps(p),
             sink_mps: p.get(Param::SinkMps) * self.air.airspeed_ratio(),
+            shear: self.air.shear,
         }
     }
 
@@ -202,6 +203,9 @@ impl Guidance {
         let correcting =
             self.terminal_on && self.on_course && self.terminal.stage >= Stage::Approach;
         self.air.update(self.ground, dt_s, correcting, p);
+        if !correcting {
+            self.air.learn_shear(fix.height_m);
+        }
         if self.terminal_on {
             let air = self.air_now(p);
             self.terminal.plan(self.target_ne, fix.height_m, &air, p);

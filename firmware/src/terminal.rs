@@ -2,13 +2,20 @@
 //! target (north, east), flown on the wind, airspeed and sink estimates of `air`:
 //! - HOMING, PATTERN: a racetrack upwind of the target, legs along the wind, sized from the
 //!   turn radius (airspeed / TURN_DPS): height to spare is lost where the wind can only
-//!   carry the vehicle toward the target, not away from it;
+//!   carry the vehicle toward the target, not away from it. Each lap's legs are resized as it
+//!   starts so that whole laps use up the spare: the pattern is left with little to lose, and
+//!   the approach stays short (a long downwind leg is where a stronger wind lower down
+//!   cannot be made up);
 //! - APPROACH: once the height left matches the shortest approach (a leg downwind past the
 //!   target, a half turn, 30 s into the wind), fly down that leg to the turn point, placed
 //!   anew every other fix so that the whole approach uses exactly the height left;
 //! - FINAL: into the wind, steering the predicted touchdown point (position + ground
 //!   velocity × time to the ground) onto the target, not the bearing; height to spare is
-//!   flown off in S-turns across the final course.
+//!   flown off in S-turns across the final course, before the straight run in.
+//!
+//! Approach and final plan on the mean wind over the rest of the descent: the wind now less
+//! the shear (its change with height, measured by the wind fit in the pattern's turns) over
+//! half the height left.
 //!
 //! The output is a ground course for the course loop. Each fix costs one atan2, a square
 //! root or two and a few divisions (soft-float on the AVR): no other trigonometry.
@@ -47,6 +54,10 @@ const FINAL_S: f32 = 30.0;
 /// The last seconds of the final are flown straight at the target: the course loop is too
 /// slow (≈ 8 s to halve a course error at the default gains) to end an S-turn there.
 const END_S: f32 = 12.0;
+/// Height to spare is planned off by a gate this fraction of END_S before the target: all of
+/// END_S would leave the run in no margin for the turn back onto the course, none would
+/// spread the spare over the run in, where it cannot be flown off (it ends long).
+const END_GATE_X: f32 = 0.5;
 /// Sink in the half turn to final as a multiple of the straight-flight sink (the thesis
 /// parafoil at full servo travel banks ~12°; its sink grows as 1 + 3.1 tan² bank).
 const TURN_SINK_X: f32 = 1.15;
@@ -55,10 +66,14 @@ const TURN_SINK_X: f32 = 1.15;
 const HALF_TURN_X: f32 = 1.4;
 /// Pattern turns are flown this much wider than the tightest turn (the course loop lags).
 const PATTERN_RADIUS_X: f32 = 1.5;
+/// The racetrack's legs, in pattern radii: their usual length, and the longest a lap sized
+/// to use up the height to spare may have (a lap of legs 0 is a circle).
+const LAP_LEGS_X: f32 = 2.0;
+const LAP_LEGS_MAX_X: f32 = 4.0;
 /// The approach is planned to reach the final with this fraction of its time to spare:
 /// spare height is flown off in S-turns, missing height cannot be made up, so sink and wind
 /// errors of this size leave the vehicle long-then-corrected instead of short.
-const SPARE_FRAC: f32 = 0.12;
+const SPARE_FRAC: f32 = 0.09;
 /// S-turns stay within this fraction of the along-course distance left (and within a turn
 /// radius) of the final course, so that the last straight run to the target is a small
 /// correction, not a turn.
@@ -107,6 +122,16 @@ pub struct AirNow {
     pub ground: V2,
     pub airspeed_mps: f32,
     pub sink_mps: f32,
+    /// The wind's change with height (north, east), 1/s (see `AirData::shear`).
+    pub shear: V2,
+}
+
+impl AirNow {
+    /// The mean wind over the rest of a descent from `h_m` above the target: the wind here
+    /// less the shear over half that height (winds weaken toward the ground, or turn).
+    fn wind_below(&self, h_m: f32) -> V2 {
+        sub(self.wind, scale(self.shear, 0.5 * h_m.max(0.0)))
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -122,6 +147,11 @@ pub struct Terminal {
     /// The half turn to final is done (the vehicle heads upwind): from then on every turn
     /// goes the short way, so that an S-turn reversal is not flown as a 240° loop.
     settled: bool,
+    /// The racetrack's leg length in pattern radii: each lap is sized, as the vehicle turns
+    /// onto its upwind leg, so that whole laps use up the height to spare.
+    legs_x: f32,
+    /// The vehicle is on the upwind half of the racetrack (a lap starts when it gets there).
+    upwind_half: bool,
 }
 
 impl Default for Terminal {
@@ -138,6 +168,8 @@ impl Terminal {
             turn_at_m: 0.0,
             weave: 1.0,
             settled: false,
+            legs_x: LAP_LEGS_X,
+            upwind_half: false,
         }
     }
 
@@ -162,7 +194,7 @@ impl Terminal {
                 let track = Racetrack {
                     c1,
                     u,
-                    len: 2.0 * rp,
+                    len: self.legs_x * rp,
                     rp,
                     dir,
                 };
@@ -214,7 +246,7 @@ impl Terminal {
     /// downwind leg.
     #[inline(never)]
     pub fn plan(&mut self, p: V2, h_m: f32, air: &AirNow, par: &Params) {
-        let w = air.wind;
+        let w = air.wind_below(h_m);
         if self.stage >= Stage::Final {
             self.settled |= dot(sub(air.ground, w), self.axis) < 0.0;
             return;
@@ -262,14 +294,34 @@ impl Terminal {
         let k = 1.0 / (iv_down + iv_final);
         let turn_m = (t_left_s + x * iv_down - w_along * half_turn_s * iv_final) * k;
         if self.stage < Stage::Approach {
-            let lap_s = (4.0 + 2.0 * PI) * PATTERN_RADIUS_X / omega;
-            if turn_m - lap_s * k < turn_min_m
-                && (side < 0.0 || turn_m < turn_min_m + 0.5 * lap_s * k)
-            {
+            // A lap's time: legs and turns at airspeed, stretched by the wind (a leg down and
+            // back takes va²/(va² − w²) as long as in calm air).
+            let w2 = dot(w, w).min(0.8 * va * va);
+            let unit_s = PATTERN_RADIUS_X / omega * (va * va / (va * va - w2));
+            let lap_s = |legs_x: f32| (2.0 * legs_x + 2.0 * PI) * unit_s;
+            // Flight time beyond the shortest approach, were the vehicle to leave now.
+            let spare_s = (turn_m - turn_min_m) / k;
+            let rp = PATTERN_RADIUS_X * va / omega;
+            let upwind_half = side > rp;
+            // The exit: the end of the downwind leg, a quarter turn before the lap starts.
+            let quarter_s = 0.5 * PI * unit_s;
+            if self.stage == Stage::Pattern && upwind_half && !self.upwind_half {
+                // A lap starts: as many whole laps as the spare needs, this one sized to an
+                // equal share of it (at least a circle).
+                let to_use_s = spare_s + quarter_s;
+                let laps = (to_use_s / lap_s(LAP_LEGS_MAX_X) + 0.999).max(1.0) as u8;
+                let share = to_use_s / f32::from(laps);
+                self.legs_x = (0.5 * (share / unit_s) - PI).clamp(0.0, LAP_LEGS_MAX_X);
+            }
+            self.upwind_half = upwind_half;
+            // Leave at the exit when another lap would use too much, or anywhere once there
+            // is no spare left.
+            let at_exit = !upwind_half && x >= -(va / omega + rp);
+            if (at_exit && spare_s < 0.5 * lap_s(0.0)) || spare_s < 0.0 {
                 self.stage = Stage::Approach;
             }
         }
-        self.turn_at_m = turn_m.max(turn_min_m);
+        self.turn_at_m = turn_m.max(0.5 * turn_min_m);
     }
 
     /// The ground velocity that puts the touchdown point on the target: the air velocity
@@ -283,7 +335,11 @@ impl Terminal {
     #[inline(always)]
     fn final_ground_velocity(&mut self, p: &V2, h_m: f32, air: &AirNow, r: f32, out: &mut V2) {
         let p = *p;
-        let (s, va, w) = (air.sink_mps.max(0.1), air.airspeed_mps.max(1.0), air.wind);
+        let (s, va, w) = (
+            air.sink_mps.max(0.1),
+            air.airspeed_mps.max(1.0),
+            air.wind_below(h_m),
+        );
         let t_go = h_m.max(2.0) / s;
         let a = sub(scale(p, -1.0 / t_go), w);
         let q2 = dot(a, a);
@@ -292,7 +348,19 @@ impl Terminal {
         } else {
             let u = self.axis;
             let n = right(u);
-            let along = dot(a, u);
+            // Spare height is flown off before the straight run in (END_S), not spread over
+            // it: the along-wind air speed that reaches a gate END_GATE_X·END_S of full-speed
+            // flight before the target with that much time left.
+            let (w_along, w_cross) = (dot(w, u), dot(w, n));
+            let v_full = sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along;
+            let t_gate = END_GATE_X * END_S;
+            let gate_m = dot(p, u) - v_full * t_gate;
+            let a_along = dot(a, u);
+            let along = if a_along < 0.0 {
+                (-gate_m / (t_go - t_gate) - w_along).max(a_along).min(0.0)
+            } else {
+                a_along
+            };
             let across = sqrt((va * va - along * along).max(0.0));
             if self.weave * dot(p, n) > (WEAVE_FRAC * dot(p, u).abs()).min(r) {
                 self.weave = -self.weave;
@@ -351,6 +419,7 @@ mod tests {
             ground: (0.0, 0.0),
             airspeed_mps: 10.0,
             sink_mps: 3.0,
+            shear: (0.0, 0.0),
         }
     }
 
@@ -366,6 +435,37 @@ mod tests {
         assert!(c > 180.0 && c < 360.0, "heads west-ish: {c}");
         t.step((0.0, -60.0), 1490.0, &air((0.0, 4.0)), &p);
         assert_eq!(t.stage, Stage::Pattern);
+    }
+
+    #[test]
+    fn a_lap_is_sized_to_the_height_to_spare_as_it_starts() {
+        let p = Params::defaults();
+        let a = air((0.0, 4.0));
+        // Wind toward the east; the racetrack lies west (upwind) of the target, its
+        // downwind leg on the approach line 2r north (left of the wind: a right-hand
+        // pattern), the upwind leg two pattern radii south of that.
+        let r = a.airspeed_mps / (p.get(Param::TurnDps) * (PI / 180.0));
+        let rp = PATTERN_RADIUS_X * r;
+        let (exit_leg, upwind_leg) = ((2.0 * r, -400.0), (2.0 * r - 2.0 * rp, -400.0));
+        let lap_legs = |h_m: f32| {
+            let mut t = Terminal::new();
+            t.stage = Stage::Pattern;
+            t.plan(exit_leg, h_m, &a, &p);
+            t.plan(upwind_leg, h_m, &a, &p);
+            (t.stage, t.legs_x)
+        };
+        // Much height: whole laps of equal share, none longer than the longest.
+        let (stage, high) = lap_legs(2500.0);
+        assert_eq!(stage, Stage::Pattern);
+        assert!((0.0..=LAP_LEGS_MAX_X).contains(&high), "{high}");
+        // Heights a lap's worth apart give laps of other lengths, not the usual one.
+        let (_, lower) = lap_legs(2200.0);
+        assert!((lower - high).abs() > 0.1, "{high} {lower}");
+        // Too little for another lap: leave at the downwind end of the exit leg.
+        let mut t = Terminal::new();
+        t.stage = Stage::Pattern;
+        t.plan((2.0 * r, -(r + rp) + 1.0), 300.0, &a, &p);
+        assert_eq!(t.stage, Stage::Approach);
     }
 
     #[test]
