@@ -100,8 +100,8 @@ impl AirData {
         let (wn, we, h0) = self.shear_ref;
         let dh = h0 - height_m;
         // A first sample (NaN reference) only sets the reference.
-        if !(dh < SHEAR_STEP_M) {
-            if dh.is_finite() {
+        if dh >= SHEAR_STEP_M || dh.is_nan() {
+            if !dh.is_nan() {
                 let (fn_, fe) = self.fit_wind;
                 let g = |w0: f32, w: f32| ((w0 - w) / dh).clamp(-SHEAR_MAX, SHEAR_MAX);
                 self.shear.0 += SHEAR_GAIN * (g(wn, fn_) - self.shear.0);
