@@ -363,6 +363,9 @@ pub async fn run(
     let mut dirty: Vec<i64> = Vec::new();
     let mut next_due = tokio::time::Instant::now();
     let mut busy: Option<tokio::task::JoinHandle<()>> = None;
+    // Each flight's plan as last read and what it gave: parsed again only when it changes.
+    type Parsed = HashMap<i64, (String, Option<LivePlanConfig>)>;
+    let parsed = std::sync::Arc::new(std::sync::Mutex::new(Parsed::new()));
     loop {
         let wait = async {
             if dirty.is_empty() {
@@ -401,6 +404,7 @@ pub async fn run(
                     dirty.drain(..).filter_map(|id| tracks.get(&id).map(|t| (id, t.clone()))).collect();
                 let (ds, c, hub, store, watch) =
                     (forecast.current(), cfg.clone(), hub.clone(), store.clone(), watch.clone());
+                let parsed = parsed.clone();
                 busy = Some(tokio::spawn(async move {
                     let targets = store.flight_targets().await.unwrap_or_default();
                     let plans = store.flight_plans().await.unwrap_or_default();
@@ -411,10 +415,15 @@ pub async fn run(
                             let target = targets.get(&flight_id);
                             // The flight's own plan where it has one (a stored plan parsed
                             // when it was made; one that no longer parses is not used).
-                            let own = plans
-                                .get(&flight_id)
-                                .and_then(|text| Scenario::from_str(text).ok())
-                                .map(|s| c.for_plan(&s));
+                            let own = plans.get(&flight_id).and_then(|text| {
+                                let mut cache = parsed.lock().unwrap_or_else(|e| e.into_inner());
+                                let (seen, config) = cache.entry(flight_id).or_default();
+                                if seen != text {
+                                    *config = Scenario::from_str(text).ok().map(|s| c.for_plan(&s));
+                                    seen.clone_from(text);
+                                }
+                                config.clone()
+                            });
                             let cfg = own.as_ref().unwrap_or(&c);
                             if let Some(prediction) = compute(&fixes, ds.as_ref(), cfg, target, crate::store::now_ms()) {
                                 hub2.publish(&LiveMessage::Prediction { flight_id, prediction: prediction.clone() });
