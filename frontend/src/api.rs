@@ -97,18 +97,19 @@ pub async fn track(
 }
 
 /// The flight's primary (the tracker when it has none yet), then its sources (tracker,
-/// payloads, chase car). Read as plain
-/// JSON: `FlightSources`' own decoder would cost the console's wasm 7 KB.
-pub async fn sources(flight_id: i64) -> Vec<Source> {
+/// payloads, chase car) with their fix counts. Read as plain JSON: `FlightSources`' own
+/// decoder would cost the console's wasm 7 KB.
+pub async fn sources(flight_id: i64) -> (Source, Vec<(Source, i64)>) {
     let v: serde_json::Value = get(&format!("/api/flights/{flight_id}/sources"))
         .await
         .unwrap_or_default();
     let name = |s: &serde_json::Value| s.as_str()?.parse().ok();
     let listed = v["sources"].as_array().into_iter().flatten();
     let primary = name(&v["primary"]).unwrap_or(Source::Tracker);
-    std::iter::once(primary)
-        .chain(listed.filter_map(|s| name(&s["source"])))
-        .collect()
+    let listed = listed
+        .filter_map(|s| Some((name(&s["source"])?, s["fixes"].as_i64().unwrap_or(0))))
+        .collect();
+    (primary, listed)
 }
 
 pub async fn events(flight_id: i64) -> Result<Vec<FlightEvent>, ApiFailure> {

@@ -166,6 +166,7 @@ pub fn app() -> Html {
         tracker: Vec::new(),
         sources: Vec::new(),
         primary: "tracker".into(),
+        primary_kept: false,
         flight_start_ms: None,
         live_reported_ms: Default::default(),
     })

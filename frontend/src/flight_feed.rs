@@ -31,6 +31,9 @@ pub struct Shared {
     /// The source the others are measured from: the flight's primary as the server says
     /// (the tracker or payload with most fixes), else the tracker.
     pub primary: String,
+    /// The server keeps the primary although another source has more fixes: it is the
+    /// configured one, heard, and stays; else the primary changes when another overtakes it.
+    pub primary_kept: bool,
     /// Time of the shown flight's first fix (replay positions count from it).
     pub flight_start_ms: Option<i64>,
     /// When each flight last got a live fix reported to the panels (page clock, ms).
@@ -95,12 +98,16 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         return;
     };
     let same = shared.borrow().flight_id == Some(id);
-    let listed = api::sources(id).await;
-    let primary = listed.first().map_or("tracker", Source::as_str).to_string();
+    let (primary, listed) = api::sources(id).await;
+    let count = |source: &Source| listed.iter().find(|l| &l.0 == source).map_or(0, |l| l.1);
+    let primary_kept = listed
+        .iter()
+        .any(|(l, n)| candidate(l) && *n > count(&primary));
+    let primary = primary.as_str().to_string();
     // A reconnect asks only for the primary's fixes it missed (unless the primary changed).
     let keep = same && shared.borrow().primary == primary;
     let mut sources = vec![Source::Tracker, Source::Autopilot];
-    for l in listed {
+    for (l, _) in listed {
         if !sources.contains(&l) {
             sources.push(l);
         }
@@ -140,6 +147,7 @@ pub async fn load_flight(shared: SharedRef, dispatch: UseReducerDispatcher<Ui>) 
         m.set_primary(&primary);
     }
     s.primary = primary;
+    s.primary_kept = primary_kept;
     for (source, from_ms, fixes) in tracks {
         let is_primary = source.as_str() == s.primary;
         let merged = if from_ms.is_some() {
@@ -258,31 +266,40 @@ pub fn publish_apart(s: &Shared, dispatch: &UseReducerDispatcher<Ui>) {
     )));
 }
 
-/// Draws one live fix of the shown flight (newer than what is drawn). True when the fix
-/// may change the flight's primary as the server picks it (the configured source once it
-/// is heard, else the tracker or payload with most fixes): it comes from a tracker or
-/// payload not heard before, or one that now has one fix more than the primary.
+/// A source the server may pick as the primary: the tracker or a payload.
+fn candidate(source: &Source) -> bool {
+    !matches!(source, Source::Chase | Source::Autopilot)
+}
+
+/// Draws one live fix of the shown flight (newer than what its source's track has). True
+/// when the fix may change the flight's primary as the server picks it (the configured
+/// source once it is heard, else the tracker or payload with most fixes): it comes from a
+/// tracker or payload not heard before, or from one with as many fixes as the primary or
+/// more (a tie may go either way), unless the server kept its primary against one with more.
 fn apply_fix(s: &mut Shared, flight_id: i64, source: &Source, fix: Fix) -> bool {
     if s.flight_id != Some(flight_id) {
         return false;
     }
-    let candidate = !matches!(source, Source::Chase | Source::Autopilot);
     let new = !s.sources.contains(source);
     if new {
         s.sources.push(source.clone());
     }
-    if source.as_str() == s.primary {
-        if s.tracker.last().is_some_and(|l| l.time_ms >= fix.time_ms) {
-            return false;
-        }
-        s.tracker.push(fix.clone());
-    }
     let Some(m) = s.map.as_mut() else {
         return false;
     };
+    // A fix the loaded track has already (it arrived while the track was fetched).
+    if m.fixes(source.as_str())
+        .last()
+        .is_some_and(|l| l.time_ms >= fix.time_ms)
+    {
+        return false;
+    }
+    if source.as_str() == s.primary {
+        s.tracker.push(fix.clone());
+    }
     m.push(source.as_str(), fix);
-    let overtakes = m.fixes(source.as_str()).len() == m.fixes(&s.primary).len() + 1;
-    candidate && source.as_str() != s.primary && (new || overtakes)
+    let level = m.fixes(source.as_str()).len() >= m.fixes(&s.primary).len();
+    candidate(source) && source.as_str() != s.primary && (new || (level && !s.primary_kept))
 }
 
 /// Asks the server again which source is the flight's primary (and reloads the tracks if

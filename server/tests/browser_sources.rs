@@ -190,11 +190,48 @@ async fn two_payloads_and_the_chase_car_get_their_own_colours_and_distances() {
 }
 
 #[tokio::test(flavor = "multi_thread")]
-async fn the_console_follows_the_primary_the_server_picks_when_it_changes() {
+async fn the_console_follows_the_configured_primary_once_it_is_heard_after_another() {
+    // W3EAX-10 is the configured primary (the first callsign), but W3EAX-11 is heard first:
+    // the server picks W3EAX-10 at its first fix.
+    follows_the_servers_primary(&["W3EAX-10", "W3EAX-11"], 0).await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_console_follows_a_payload_that_overtakes_the_primary() {
+    // The configured primary is never heard: the server picks the payload with most fixes,
+    // W3EAX-11 (2) until W3EAX-10's third fix. Both are heard before the console opens, so
+    // only W3EAX-10's count can tell it to ask again.
+    follows_the_servers_primary(&["N0CALL-9", "W3EAX-11", "W3EAX-10"], 1).await;
+}
+
+/// W3EAX-11 heard first (2 fixes), then W3EAX-10 (5; the first `early` of them before the
+/// console opens): the console shows W3EAX-11 as the payload, then follows the server to
+/// W3EAX-10 (`callsigns` decide when it changes).
+async fn follows_the_servers_primary(callsigns: &[&str], early: usize) {
     let _turn = TURN.lock().await;
     let dir = tempfile::tempdir().unwrap();
-    // W3EAX-10 is the configured primary (the first callsign), but W3EAX-11 is heard first.
-    let (server, mut tnc) = Server::start_on_tnc(dir.path(), &["W3EAX-10", "W3EAX-11"]);
+    let (server, mut tnc) = Server::start_on_tnc(dir.path(), callsigns);
+    let ten = ns95_packets("W3EAX-10", 5);
+    let mut packets = ns95_packets("W3EAX-11", 3);
+    packets.extend_from_slice(&ten[..early]);
+    for p in packets {
+        tnc.write(format!("{p}\r\n").as_bytes());
+    }
+    let id = server.wait_for_flight().await;
+    wait_for(
+        Duration::from_secs(20),
+        "the early fixes stored",
+        || async {
+            let eleven = track(&server, id, "W3EAX-11").await.len();
+            // A payload not heard yet is no source of the flight (its track is refused).
+            let tens = match early {
+                0 => 0,
+                _ => track(&server, id, "W3EAX-10").await.len(),
+            };
+            (eleven == 2 && tens == early).then_some(())
+        },
+    )
+    .await;
     let browser = Browser::start().await;
     browser.client.goto(&server.base).await.unwrap();
     let follows = |call: &'static str, n: u64| {
@@ -211,21 +248,13 @@ async fn the_console_follows_the_primary_the_server_picks_when_it_changes() {
         "const v = (() => {{ {STATE} }})(); \
         v.payloads = document.querySelectorAll('.hw-payload').length; return v;"
     );
-    for p in ns95_packets("W3EAX-11", 3) {
-        tnc.write(format!("{p}\r\n").as_bytes());
-    }
-    let id = server.wait_for_flight().await;
     let first = browser
-        .settled(
-            "the console on W3EAX-11, the only one heard",
-            30,
-            &state,
-            follows("W3EAX-11", 2),
-        )
+        .settled("the console on W3EAX-11", 30, &state, |v| {
+            follows("W3EAX-11", 2)(v) && (early == 0 || v["ten"].is_string())
+        })
         .await;
 
-    // The configured primary starts reporting: the server picks it at its first fix.
-    for p in ns95_packets("W3EAX-10", 5) {
+    for p in &ten[early..] {
         tnc.write(format!("{p}\r\n").as_bytes());
     }
     wait_for(
