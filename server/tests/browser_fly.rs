@@ -145,6 +145,15 @@ async fn alerts_on_a_phone_cover_little_of_the_map_and_fold_into_a_badge_that_re
         .await;
     // The tracker's cable is pulled: a lost link too, three alerts or more in all.
     drop(tracker);
+    support::wait_until(
+        Duration::from_secs(60),
+        "the lost link alerted",
+        || browser.js(BANNER),
+        |v| v["kinds"].as_str().unwrap_or("").contains("link-lost"),
+    )
+    .await;
+    // The banner stays open long enough to read from here (10 s from the alert itself).
+    let t0 = std::time::Instant::now();
     let open = browser
         .settled("a lost link in the banner", 60, BANNER, |v| {
             v["kinds"].as_str().unwrap().contains("link-lost")
@@ -164,13 +173,16 @@ async fn alerts_on_a_phone_cover_little_of_the_map_and_fold_into_a_badge_that_re
         "one line each: {open}"
     );
     // Left alone it folds into a badge, after long enough to read it.
-    let t0 = std::time::Instant::now();
     let folded = browser
         .settled("the banner folded", 40, BANNER, |v| {
             v["open"] == "false" && v["badge"] == true
         })
         .await;
-    assert!(t0.elapsed() >= Duration::from_secs(3), "{folded}");
+    assert!(
+        t0.elapsed() >= Duration::from_secs(5),
+        "folded {:?} after the alert was seen: {folded}",
+        t0.elapsed()
+    );
     assert!(folded["share"].as_f64().unwrap() < share, "{folded}");
     // The badge opens them again; the fold button folds them at once; dismissed, nothing.
     browser.click("alerts-badge").await;
