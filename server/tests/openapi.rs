@@ -108,6 +108,24 @@ async fn every_method_the_router_serves_on_a_documented_path_is_documented() {
 }
 
 #[tokio::test(flavor = "multi_thread")]
+async fn every_read_of_the_flight_store_documents_the_read_gates_503() {
+    let dir = tempfile::tempdir().unwrap();
+    let tracker = FakeSerial::new();
+    let server = Server::start(dir.path(), &["--tracker", &tracker.path]);
+    let doc = document(&server).await;
+    let mut gated = 0;
+    for (path, method, op) in operations(&doc) {
+        if method == "get" && path.starts_with("/api/flights") {
+            let busy = op["responses"]["503"]["description"].as_str().unwrap_or("");
+            assert!(busy.contains("Retry-After"), "{method} {path}: {busy:?}");
+            gated += 1;
+        }
+    }
+    // The flight list, a flight, its track, events and sources, and its exports.
+    assert!(gated >= 8, "only {gated} reads of the flight store");
+}
+
+#[tokio::test(flavor = "multi_thread")]
 async fn the_operations_documented_as_needing_the_token_are_the_ones_refused_without_it() {
     let dir = tempfile::tempdir().unwrap();
     let tracker = FakeSerial::new();

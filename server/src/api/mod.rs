@@ -67,7 +67,7 @@ fn api(token: Token, reads: read_gate::ReadGate) -> OpenApiRouter<AppState> {
             read_gate::admit,
         ));
     [
-        store_reads,
+        openapi::read_turns(store_reads),
         live::reads(),
         jobs::reads(),
         plan::reads(),

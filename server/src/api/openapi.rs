@@ -6,6 +6,7 @@
 use std::sync::Arc;
 
 use axum::extract::State;
+use utoipa::openapi::path::Operation;
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme};
 use utoipa::{IntoResponses, Modify, OpenApi};
 use utoipa_axum::router::OpenApiRouter;
@@ -48,26 +49,47 @@ impl Modify for TokenScheme {
     }
 }
 
+/// Every operation of a router's document, to add what one of its layers does to each.
+fn operations(router: &mut OpenApiRouter<AppState>) -> impl Iterator<Item = &mut Operation> {
+    router
+        .get_openapi_mut()
+        .paths
+        .paths
+        .values_mut()
+        .flat_map(|item| {
+            [
+                &mut item.get,
+                &mut item.put,
+                &mut item.post,
+                &mut item.delete,
+                &mut item.patch,
+            ]
+            .into_iter()
+            .flatten()
+        })
+}
+
 /// Documents what the token layer does to every route of `writes`: each operation names the
 /// token as its security and may answer 401. Written here once, not on each handler.
 pub fn token_required(mut writes: OpenApiRouter<AppState>) -> OpenApiRouter<AppState> {
     let unauthorized = <super::responses::Unauthorized as IntoResponses>::responses();
-    for item in writes.get_openapi_mut().paths.paths.values_mut() {
-        let operations = [
-            &mut item.get,
-            &mut item.put,
-            &mut item.post,
-            &mut item.delete,
-            &mut item.patch,
-        ];
-        for op in operations.into_iter().flatten() {
-            op.security
-                .get_or_insert_with(Vec::new)
-                .push(SecurityRequirement::new("token", Vec::<String>::new()));
-            op.responses.responses.extend(unauthorized.clone());
-        }
+    for op in operations(&mut writes) {
+        op.security
+            .get_or_insert_with(Vec::new)
+            .push(SecurityRequirement::new("token", Vec::<String>::new()));
+        op.responses.responses.extend(unauthorized.clone());
     }
     writes
+}
+
+/// Documents what the read gate ([`super::read_gate`]) does to every route of `reads`: each
+/// may answer 503 with Retry-After when too many reads wait for the store.
+pub fn read_turns(mut reads: OpenApiRouter<AppState>) -> OpenApiRouter<AppState> {
+    let busy = <super::responses::ReadsBusy as IntoResponses>::responses();
+    for op in operations(&mut reads) {
+        op.responses.responses.extend(busy.clone());
+    }
+    reads
 }
 
 /// The generated document, kept in the state once the routers are built.

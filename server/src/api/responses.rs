@@ -41,6 +41,15 @@ pub struct JobStarted(#[allow(dead_code)] JobProgress);
 #[response(status = 503, description = "Too many jobs running")]
 pub struct JobsBusy(#[allow(dead_code)] ApiError);
 
+/// A read of the flight store waits its turn at the read connections; past the queue's
+/// length or its wait it is answered at once (`read_gate`).
+#[derive(IntoResponses)]
+#[response(
+    status = 503,
+    description = "Too many reads waiting for the store: try again after the Retry-After seconds"
+)]
+pub struct ReadsBusy(#[allow(dead_code)] ApiError);
+
 /// The flight id in a `/flights/{id}/…` path.
 #[derive(IntoParams)]
 #[into_params(parameter_in = Path)]
