@@ -358,8 +358,11 @@ async fn a_cancelled_simulate_job_stops_computing_at_once_and_a_running_one_repo
     assert_eq!(resp.status(), 202);
     let ended = until_ended(&server, job.job_id, Duration::from_secs(2)).await;
     assert_eq!(ended.state, JobState::Cancelled);
-    // The core is free: the server idles.
+    // The core is free: the server idles. (Measured from half a second after the cancel:
+    // the suite's other servers share the cores, and the cancelled run's unwinding and freeing
+    // may be scheduled late; a run still computing takes a whole core.)
     let pid = server.child.id();
+    tokio::time::sleep(Duration::from_millis(500)).await;
     let before = cpu_s(pid);
     tokio::time::sleep(Duration::from_secs(2)).await;
     let used = cpu_s(pid) - before;
