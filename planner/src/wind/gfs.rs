@@ -44,6 +44,9 @@ pub enum GfsError {
     NoLevels { found: String },
 }
 
+/// Largest grid read: a global 0.125° grid (2,880 × 1,441) fits, four times the 0.25° GFS.
+const MAX_GRID_POINTS: usize = 1 << 22;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Var {
     Hgt = 0,
@@ -191,6 +194,13 @@ impl GfsWind {
             let (ni, nj) = submessage
                 .grid_shape()
                 .map_err(|e| field_err(e.to_string()))?;
+            // The reader allocates the declared grid before reading any value: a hostile or
+            // broken header declaring billions of points would end the process.
+            if ni.checked_mul(nj).is_none_or(|n| n > MAX_GRID_POINTS) {
+                return Err(field_err(format!(
+                    "a grid of {ni} × {nj} points, more than any GFS grid ({MAX_GRID_POINTS} at most)"
+                )));
+            }
             let latlons: Vec<(f64, f64)> = submessage
                 .latlons()
                 .map_err(|e| field_err(e.to_string()))?
@@ -479,6 +489,46 @@ mod tests {
     }
 
     use super::*;
+
+    /// A fuzzer's find (issue 16 item 9): a 919-byte file whose grid declares billions of
+    /// points; the GRIB2 reader tried to allocate 34 GB for its longitudes and aborted.
+    #[test]
+    fn a_grid_larger_than_any_gfs_grid_is_an_error_not_an_abort() {
+        let hex: String = [
+        "47524942ffff000200000000000002d100000015010007000002010107e10418060000000100000048030000",
+        "0001950000000006ffffffffffffffffffffffffff0100ffffffe4fff6000f00000000ffffffff01efe92010",
+        "3e05203001851960110462600007a1200007a12000000000220400000000030502ff60000000010000002464",
+        "0000000064ffffffffffff0000003105000001950003473a69f3800800000f0001006258d19a000000000000",
+        "0027000400000001010000001a0501020000000606ff00000207070000d067a0cf4f0ea1f011fa4f60292948",
+        "007ba4f950a400052b8a7874f6001f52b900f74b3a9b880e1a59b4f0c0aed2cd04554b369d7839aa5734d202",
+        "a452b9a6e21e6e95c09eca572324295200a627212600196712251c2a2b1b2924182129192a23291b242a3119",
+        "2d2848272429332d2a2a3025272029232b2e272a322f29342c50312c302a3130312f322920312e312d312d2b",
+        "232a302c332e713da690ba4522e348aed76b971c36bfafecec75fb1ec0a0f8003d291ed48b88fc7a6947a44c",
+        "e6748a3d76e19ad775f85d7e1f5ccc000a1e9703d7042a151ea3d728f5ca3d1eb95bc28002f95297d4c5800a",
+        "8fcf94f3a933b89000149ea8bdb347bd52000522928948f68f5cae1eb0b853d616f58fc2a3f47a45c6e185cd",
+        "6175c00994539737b00151452533d3e5252677b7b90a4a4b8cdb9e201002a3d67677b90cdb9e2cd000000128",
+        "a54aa7afa952cd9c0015148f8ce673da4148b966b89c2f77b3da3f0b8542e171f99cd2675d00153e3e527b67",
+        "908fa5b80050a002850aa828014a852f73007cf6966f7ec005400f99d99499d9d999d9d499d999dedeee400a",
+        "4f5499d9999ee3e923d52952a54955254a802aa54d2a4002c7c7ea4a6d0cef8f921739d9b9d7375497549234",
+        "975c5c5ee000052527a7aa4a4cccf1f1f7149491f1ef7211ecd1f497173c2002a2a527c7c7ca4cecf2121211",
+        "f4af6f6f8f6cef721217173c4037373737e19c2332668b819938685147b337af1463dc516b9d700007b23c7a",
+        "d70b0a666ae13326647c7ace11702e2664f5a3d520b85adbd78a514614b5c7ae0a02928d718f68fae28f99a3",
+        "d7adc251d1f479997ae3da3eb8b8733e13aee16e128c001e8cd479c28f68fae28f99a3d709995c57085266b8",
+        "6e1c2ae0c2b33d735cc24000000022040000000002030246747881450f538507d70e51999935c07000d47197",
+        "036666ffcb99951e428eaa38feb335ca850251c63d1c513384a14935ba26638a255c0037373737",
+        ]
+        .concat();
+        let bytes: Vec<u8> = (0..hex.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+            .collect();
+        match GfsWind::from_grib2(&bytes) {
+            Err(GfsError::Field { message, .. }) => {
+                assert!(message.contains("more than any GFS grid"), "{message}")
+            }
+            other => panic!("{:?}", other.map(|_| ())),
+        }
+    }
 
     #[test]
     fn unix_time_of_known_dates() {
