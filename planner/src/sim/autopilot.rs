@@ -198,7 +198,22 @@ impl SitlAutopilot for FirmwareAutopilot {
 
 /// The firmware's millisecond clock (it wraps, and so does this).
 fn ms(t_s: f64) -> u32 {
-    (t_s * 1000.0).round() as i64 as u32
+    round_half_away(t_s * 1000.0) as u32
+}
+
+/// `x.round() as i64`, inline: `f64::round` is a libm call on baseline x86-64, and this
+/// runs every model step. Truncate, then step away from zero when the dropped fraction
+/// (exact in f64) is at least a half.
+fn round_half_away(x: f64) -> i64 {
+    let i = x as i64;
+    let frac = x - i as f64;
+    if frac >= 0.5 {
+        i.saturating_add(1)
+    } else if frac <= -0.5 {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
 }
 
 /// `ddmm.mmmmm` / `dddmm.mmmmm` and the hemisphere letter.
@@ -219,6 +234,43 @@ fn nmea_coord(deg: f64, width: usize, pos: char, neg: char) -> (String, char) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inline_rounding_is_f64_round() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            0.499_999_999_999_999_94,
+            -0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_497.0,
+            9.3e18,
+            -9.3e18,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+        ];
+        // Model-step times in ms (steps of 0.25 s and 1/60 s) and their neighbours.
+        for k in 0..200_000u32 {
+            let t = f64::from(k);
+            for x in [t * 250.0, t * 1000.0 / 60.0, t * 0.1 * 1000.0] {
+                xs.extend([x, f64::from_bits(x.to_bits() + 1), -x]);
+                if x > 0.0 {
+                    xs.push(f64::from_bits(x.to_bits() - 1));
+                }
+            }
+            xs.push(f64::from(k) + 0.5);
+            xs.push(f64::from(k) - 0.5);
+        }
+        for x in xs {
+            assert_eq!(round_half_away(x), x.round() as i64, "{x:e}");
+        }
+    }
 
     #[test]
     fn nmea_coordinates_are_degrees_and_decimal_minutes() {

@@ -37,11 +37,11 @@ impl FreeFallBody {
         let accel = |v: f64| G0_MPS2 - k * v * v.abs();
         let v_mid = self.sink_mps + 0.5 * h * accel(self.sink_mps);
         let v_new = self.sink_mps + h * accel(v_mid);
-        let (lat, lon) = frame.to_geo(Ne {
+        let here = Ne {
             north_m: self.pos.x,
             east_m: self.pos.y,
-        });
-        let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
+        };
+        let w = wind.wind_at_local(self.t_s, frame, here, self.pos.z);
         self.vel_ned = Vec3::new(w.north_mps, w.east_mps, v_mid);
         self.pos = self.pos + Vec3::new(w.north_mps * h, w.east_mps * h, -v_mid * h);
         self.sink_mps = v_new;

@@ -248,11 +248,11 @@ impl FlightModel for Kinematic {
         let p = &self.params;
         let dt = p.step_s;
         let (sg, cg) = self.glide_sin_cos;
-        let (lat, lon) = self.frame.to_geo(Ne {
+        let here = Ne {
             north_m: self.pos.x,
             east_m: self.pos.y,
-        });
-        let w = wind.wind_at(self.t_s, lat, lon, self.pos.z);
+        };
+        let w = wind.wind_at_local(self.t_s, &self.frame, here, self.pos.z);
         let (sh, ch) = self.heading;
         let horizontal = v_level * cg * (1.0 + p.speed_per_tan2_bank * t2);
         let sink = v_level * sg * (1.0 + p.sink_per_tan2_bank * t2) * self.sink_factor;

@@ -175,10 +175,10 @@ pub fn fly_one_traced(
         ),
     };
     let eas = kin.airspeed_sl_mps + airspeed_err;
-    let wind = RunWind {
-        perturbed: PerturbedWind::new(truth, speed_bias, turn),
+    let wind = RunWind::new(
+        PerturbedWind::new(truth, speed_bias, turn),
         error,
-        gusts: u.turbulence.map(|t| {
+        u.turbulence.map(|t| {
             DrydenGusts::new(
                 t,
                 scenario.ground_alt_m,
@@ -186,7 +186,7 @@ pub fn fly_one_traced(
                 run_rng(seed ^ !MORE_ERRORS_SEED, run),
             )
         }),
-    };
+    );
     let mut params = scenario.params.clone();
     params.set(Param::DeployAltM, scenario.deploy_alt_m as f32)?;
     if scenario.final_approach == SimFinalMode::Seek {

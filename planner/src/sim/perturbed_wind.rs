@@ -2,6 +2,7 @@
 //! speed changed by a bias and its direction turned, the form of the thesis's
 //! robustness errors (±5 mph, ±10°).
 
+use crate::geo::{LocalFrame, Ne};
 use crate::wind::{Wind, WindField};
 
 pub struct PerturbedWind<'a, W: ?Sized> {
@@ -24,9 +25,10 @@ impl<'a, W: WindField + ?Sized> PerturbedWind<'a, W> {
     }
 }
 
-impl<W: WindField + ?Sized> WindField for PerturbedWind<'_, W> {
-    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
-        let w = self.base.wind_at(t_s, lat_deg, lon_deg, alt_m);
+impl<W: ?Sized> PerturbedWind<'_, W> {
+    /// The draw applied to one wind vector of the base field.
+    #[inline]
+    pub fn perturb(&self, w: Wind) -> Wind {
         // sqrt rather than hypot: no overflow risk at wind speeds, and hypot is slow.
         let speed = (w.east_mps * w.east_mps + w.north_mps * w.north_mps).sqrt();
         if speed == 0.0 {
@@ -39,6 +41,16 @@ impl<W: WindField + ?Sized> WindField for PerturbedWind<'_, W> {
             east_mps: k * (w.east_mps * c + w.north_mps * s),
             north_mps: k * (w.north_mps * c - w.east_mps * s),
         }
+    }
+}
+
+impl<W: WindField + ?Sized> WindField for PerturbedWind<'_, W> {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        self.perturb(self.base.wind_at(t_s, lat_deg, lon_deg, alt_m))
+    }
+
+    fn wind_at_local(&self, t_s: f64, frame: &LocalFrame, ne: Ne, alt_m: f64) -> Wind {
+        self.perturb(self.base.wind_at_local(t_s, frame, ne, alt_m))
     }
 }
 

@@ -16,11 +16,12 @@
 use super::perturbed_wind::PerturbedWind;
 use super::random::{normal, normal_pair};
 use crate::atmosphere::density_clamped_kg_m3;
+use crate::geo::{LocalFrame, Ne};
 use crate::units::M_PER_FT;
 use crate::wind::{Wind, WindField, WindProfile};
 use rand_chacha::ChaCha8Rng;
 use rand_core::RngCore;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 /// A forecast-error profile from `bottom_m` to `top_m`: per-component σ and vertical
 /// correlation length `length_m` (see the module documentation). Empty when σ is 0.
@@ -181,13 +182,37 @@ pub struct RunWind<'a, W: ?Sized> {
     pub perturbed: PerturbedWind<'a, W>,
     pub error: WindProfile,
     pub gusts: Option<DrydenGusts>,
+    /// The base field when it is a profile, looked up from the levels of the last step.
+    base_profile: Option<&'a WindProfile>,
+    base_near: Cell<usize>,
+    error_near: Cell<usize>,
 }
 
-impl<W: WindField + ?Sized> WindField for RunWind<'_, W> {
-    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
-        let mut w = self.perturbed.wind_at(t_s, lat_deg, lon_deg, alt_m);
+impl<'a, W: WindField + ?Sized> RunWind<'a, W> {
+    pub fn new(
+        perturbed: PerturbedWind<'a, W>,
+        error: WindProfile,
+        gusts: Option<DrydenGusts>,
+    ) -> Self {
+        Self {
+            base_profile: perturbed.base.as_profile(),
+            perturbed,
+            error,
+            gusts,
+            base_near: Cell::new(0),
+            error_near: Cell::new(0),
+        }
+    }
+
+    /// The perturbed base wind plus the drawn errors at `t_s`, `alt_m`.
+    fn with_errors(&self, t_s: f64, alt_m: f64, base: impl FnOnce() -> Wind) -> Wind {
+        let base = match self.base_profile {
+            Some(p) => p.at_alt_near(alt_m, &self.base_near),
+            None => base(),
+        };
+        let mut w = self.perturbed.perturb(base);
         if !self.error.is_empty() {
-            let e = self.error.at_alt(alt_m);
+            let e = self.error.at_alt_near(alt_m, &self.error_near);
             w.east_mps += e.east_mps;
             w.north_mps += e.north_mps;
         }
@@ -197,6 +222,20 @@ impl<W: WindField + ?Sized> WindField for RunWind<'_, W> {
             w.north_mps += e.north_mps;
         }
         w
+    }
+}
+
+impl<W: WindField + ?Sized> WindField for RunWind<'_, W> {
+    fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
+        self.with_errors(t_s, alt_m, || {
+            self.perturbed.base.wind_at(t_s, lat_deg, lon_deg, alt_m)
+        })
+    }
+
+    fn wind_at_local(&self, t_s: f64, frame: &LocalFrame, ne: Ne, alt_m: f64) -> Wind {
+        self.with_errors(t_s, alt_m, || {
+            self.perturbed.base.wind_at_local(t_s, frame, ne, alt_m)
+        })
     }
 }
 

@@ -15,6 +15,8 @@ pub mod table;
 
 pub use profile::WindProfile;
 
+use crate::geo::{LocalFrame, Ne};
+
 /// Horizontal wind vector, m/s; `east_mps` > 0 blows toward the east.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wind {
@@ -59,17 +61,46 @@ pub trait WindField {
     /// Wind at `t_s` seconds after the field's reference time, at a position and
     /// geometric altitude above mean sea level.
     fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind;
+
+    /// [`Self::wind_at`] at `ne` in `frame`. Fields that vary with height only skip the
+    /// conversion to latitude and longitude: the simulator asks every model step.
+    fn wind_at_local(&self, t_s: f64, frame: &LocalFrame, ne: Ne, alt_m: f64) -> Wind {
+        let (lat, lon) = frame.to_geo(ne);
+        self.wind_at(t_s, lat, lon, alt_m)
+    }
+
+    /// The field itself when it is a height-only profile: a caller asking along a path can
+    /// then keep its place in the levels ([`WindProfile::at_alt_near`]).
+    fn as_profile(&self) -> Option<&WindProfile> {
+        None
+    }
 }
 
 impl<T: WindField + ?Sized> WindField for &T {
     fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
         (**self).wind_at(t_s, lat_deg, lon_deg, alt_m)
     }
+
+    fn wind_at_local(&self, t_s: f64, frame: &LocalFrame, ne: Ne, alt_m: f64) -> Wind {
+        (**self).wind_at_local(t_s, frame, ne, alt_m)
+    }
+
+    fn as_profile(&self) -> Option<&WindProfile> {
+        (**self).as_profile()
+    }
 }
 
 impl<T: WindField + ?Sized> WindField for Box<T> {
     fn wind_at(&self, t_s: f64, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Wind {
         (**self).wind_at(t_s, lat_deg, lon_deg, alt_m)
+    }
+
+    fn wind_at_local(&self, t_s: f64, frame: &LocalFrame, ne: Ne, alt_m: f64) -> Wind {
+        (**self).wind_at_local(t_s, frame, ne, alt_m)
+    }
+
+    fn as_profile(&self) -> Option<&WindProfile> {
+        (**self).as_profile()
     }
 }
 

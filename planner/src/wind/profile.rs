@@ -2,6 +2,8 @@
 //! winds measured on an ascent all become.
 
 use super::{Wind, WindField};
+use crate::geo::{LocalFrame, Ne};
+use std::cell::Cell;
 
 /// Winds at increasing altitudes; linear in components between levels and held
 /// constant beyond the lowest and highest level.
@@ -41,19 +43,58 @@ impl WindProfile {
 
     /// Wind at an altitude.
     pub fn at_alt(&self, alt_m: f64) -> Wind {
+        match self.ends(alt_m) {
+            Some(w) => w,
+            None => self.between(self.level_below(alt_m), alt_m),
+        }
+    }
+
+    /// [`Self::at_alt`], the same value, found from `near`: the level of the caller's last
+    /// lookup, updated. A vehicle stays between the same two levels for many steps, where
+    /// the search costs as much as the rest of a kinematic step.
+    #[inline]
+    pub fn at_alt_near(&self, alt_m: f64, near: &Cell<usize>) -> Wind {
+        if let Some(w) = self.ends(alt_m) {
+            return w;
+        }
+        let a = &self.alts_m;
+        let brackets = |i: usize| a[i] <= alt_m && alt_m < a[i + 1];
+        // Here there are at least two levels.
+        let h = near.get().min(a.len() - 2);
+        let lo = if brackets(h) {
+            h
+        } else if h + 2 < a.len() && brackets(h + 1) {
+            h + 1
+        } else if h > 0 && brackets(h - 1) {
+            h - 1
+        } else {
+            self.level_below(alt_m)
+        };
+        near.set(lo);
+        self.between(lo, alt_m)
+    }
+
+    /// The wind when `alt_m` is outside the levels (or there are none), held constant.
+    #[inline]
+    fn ends(&self, alt_m: f64) -> Option<Wind> {
         let n = self.alts_m.len();
         if n == 0 {
-            return Wind::default();
+            return Some(Wind::default());
         }
         if alt_m <= self.alts_m[0] {
-            return self.winds[0];
+            return Some(self.winds[0]);
         }
         if alt_m >= self.alts_m[n - 1] {
-            return self.winds[n - 1];
+            return Some(self.winds[n - 1]);
         }
-        // Branch-free binary search for the last level at or below alt_m: predictions
-        // ask this thousands of times, and a few dozen levels is the usual size.
-        let (mut lo, mut len) = (0, n);
+        None
+    }
+
+    /// The last level at or below `alt_m`, strictly inside the levels.
+    fn level_below(&self, alt_m: f64) -> usize {
+        // Branch-free binary search: predictions ask this thousands of times, and a few
+        // dozen levels is the usual size.
+        let (mut lo, mut len) = (0, self.alts_m.len());
         while len > 1 {
             let half = len / 2;
             if self.alts_m[lo + half] <= alt_m {
@@ -61,6 +102,11 @@ impl WindProfile {
             }
             len -= half;
         }
+        lo
+    }
+
+    #[inline]
+    fn between(&self, lo: usize, alt_m: f64) -> Wind {
         let (a0, a1) = (self.alts_m[lo], self.alts_m[lo + 1]);
         self.winds[lo].lerp(self.winds[lo + 1], (alt_m - a0) / (a1 - a0))
     }
@@ -69,6 +115,14 @@ impl WindProfile {
 impl WindField for WindProfile {
     fn wind_at(&self, _t_s: f64, _lat_deg: f64, _lon_deg: f64, alt_m: f64) -> Wind {
         self.at_alt(alt_m)
+    }
+
+    fn wind_at_local(&self, _t_s: f64, _frame: &LocalFrame, _ne: Ne, alt_m: f64) -> Wind {
+        self.at_alt(alt_m)
+    }
+
+    fn as_profile(&self) -> Option<&WindProfile> {
+        Some(self)
     }
 }
 
@@ -121,6 +175,46 @@ mod tests {
                 "{z}"
             );
         }
+    }
+
+    #[test]
+    fn a_lookup_from_the_last_level_gives_the_plain_lookups_value() {
+        let levels: Vec<(f64, Wind)> = (0..40)
+            .map(|i| {
+                let a = (i * i) as f64 * 11.0 + 3.0 * i as f64;
+                let w = Wind {
+                    east_mps: (a * 0.013).sin() * 9.0,
+                    north_mps: (a * 0.007).cos() * 4.0,
+                };
+                (a, w)
+            })
+            .collect();
+        let p = WindProfile::new(levels.clone());
+        let top = levels.last().map_or(0.0, |l| l.0);
+        // A descent in small steps, climbs, jumps across many levels, the levels
+        // themselves, both ends and beyond, and a stale place past the last level.
+        let mut path: Vec<f64> = (0..4000).map(|k| top + 50.0 - k as f64 * 4.5).collect();
+        path.extend((0..300).map(|k| k as f64 * 3.0));
+        path.extend([9000.0, 10.0, 16_000.0, -5.0, f64::NAN, 250.0]);
+        path.extend(levels.iter().map(|l| l.0));
+        let near = Cell::new(0);
+        for (k, &z) in path.iter().enumerate() {
+            if k == 100 {
+                near.set(10_000);
+            }
+            let (a, b) = (p.at_alt(z), p.at_alt_near(z, &near));
+            assert_eq!(
+                (a.east_mps.to_bits(), a.north_mps.to_bits()),
+                (b.east_mps.to_bits(), b.north_mps.to_bits()),
+                "{z}"
+            );
+        }
+        let (empty, one) = (
+            WindProfile::default(),
+            WindProfile::new(vec![(5.0, levels[3].1)]),
+        );
+        assert_eq!(empty.at_alt_near(7.0, &near), Wind::default());
+        assert_eq!(one.at_alt_near(7.0, &near), levels[3].1);
     }
 
     #[test]
