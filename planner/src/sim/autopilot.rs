@@ -120,35 +120,50 @@ impl FirmwareAutopilot {
         });
         let now = ms(t_s);
         let utc = (fix.time_s * 100.0).round() as u64; // centiseconds since start
-        let (h, m, s, cs) = (
-            (utc / 360_000) % 24,
-            (utc / 6000) % 60,
-            (utc / 100) % 60,
-            utc % 100,
-        );
-        let time = format!("{h:02}{m:02}{s:02}.{cs:02}");
-        let (lat_s, ns) = nmea_coord(lat, 2, 'N', 'S');
-        let (lon_s, ew) = nmea_coord(lon, 3, 'E', 'W');
         let knots = fix.ground_speed_mps * 3600.0 / 1852.0;
-        for body in [
-            format!(
-                "GPRMC,{time},A,{lat_s},{ns},{lon_s},{ew},{knots:.2},{:.1},141226,,,A",
-                fix.course_deg
-            ),
-            format!(
-                "GPGGA,{time},{lat_s},{ns},{lon_s},{ew},1,08,0.9,{:.1},M,0.0,M,,",
-                fix.alt_m
-            ),
-        ] {
-            self.line.clear();
-            let sum = body.bytes().fold(0u8, |a, b| a ^ b);
-            let _ = write!(self.line, "${body}*{sum:02X}\r\n");
-            for b in self.line.clone().bytes() {
+        // The two sentences are written by hand (a fixed layout; the same text as
+        // `format!` would give): formatting was most of the packed fall's cost.
+        let mut line = std::mem::take(&mut self.line);
+        for rmc in [true, false] {
+            line.clear();
+            line.push_str(if rmc { "$GPRMC," } else { "$GPGGA," });
+            for (v, width) in [
+                ((utc / 360_000) % 24, 2),
+                ((utc / 6000) % 60, 2),
+                ((utc / 100) % 60, 2),
+            ] {
+                push_uint(&mut line, v, width);
+            }
+            line.push('.');
+            push_uint(&mut line, utc % 100, 2);
+            line.push_str(if rmc { ",A," } else { "," });
+            push_nmea_coord(&mut line, lat, 2, 'N', 'S');
+            line.push(',');
+            push_nmea_coord(&mut line, lon, 3, 'E', 'W');
+            if rmc {
+                line.push(',');
+                push_fixed(&mut line, knots, 2, 0);
+                line.push(',');
+                push_fixed(&mut line, fix.course_deg, 1, 0);
+                line.push_str(",141226,,,A");
+            } else {
+                line.push_str(",1,08,0.9,");
+                push_fixed(&mut line, fix.alt_m, 1, 0);
+                line.push_str(",M,0.0,M,,");
+            }
+            let sum = line.bytes().skip(1).fold(0u8, |a, b| a ^ b);
+            line.push('*');
+            for nibble in [sum >> 4, sum & 0xf] {
+                line.push(char::from(b"0123456789ABCDEF"[usize::from(nibble)]));
+            }
+            line.push_str("\r\n");
+            for b in line.bytes() {
                 if let Some(ev) = self.firmware.gps_byte(b, now) {
                     self.firmware.on_gps_event(ev);
                 }
             }
         }
+        self.line = line;
     }
 
     fn feed_direct(&mut self, t_s: f64, fix: &GpsFix) {
@@ -216,8 +231,8 @@ fn round_half_away(x: f64) -> i64 {
     }
 }
 
-/// `ddmm.mmmmm` / `dddmm.mmmmm` and the hemisphere letter.
-fn nmea_coord(deg: f64, width: usize, pos: char, neg: char) -> (String, char) {
+/// `ddmm.mmmmm` / `dddmm.mmmmm`, a comma and the hemisphere letter.
+fn push_nmea_coord(out: &mut String, deg: f64, width: usize, pos: char, neg: char) {
     let a = deg.abs();
     let mut d = a.trunc();
     let mut minutes = (a - d) * 60.0;
@@ -225,10 +240,54 @@ fn nmea_coord(deg: f64, width: usize, pos: char, neg: char) -> (String, char) {
         d += 1.0;
         minutes = 0.0;
     }
-    (
-        format!("{:0w$}{:08.5}", d as u32, minutes, w = width),
-        if deg < 0.0 { neg } else { pos },
-    )
+    push_uint(out, u64::from(d as u32), width);
+    push_fixed(out, minutes, 5, 8);
+    out.push(',');
+    out.push(if deg < 0.0 { neg } else { pos });
+}
+
+/// `v` in decimal, zero-padded to `width` digits.
+fn push_uint(out: &mut String, v: u64, width: usize) {
+    let mut digits = [0u8; 20];
+    let (mut n, mut i) = (v, digits.len());
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    for _ in digits.len() - i..width {
+        out.push('0');
+    }
+    out.extend(digits[i..].iter().map(|&b| char::from(b)));
+}
+
+/// `x` as `{x:0width$.prec$}` formats it (`prec` ≤ 9). Rust rounds the exact binary
+/// value, halves to even; `x`·10^prec in f64 is within half an ulp of that value, so
+/// when it is not within a few ulps of a half the rounding is decided here, and
+/// otherwise (and for negative or huge values) the formatter does it.
+fn push_fixed(out: &mut String, x: f64, prec: u32, width: usize) {
+    let scale = 10u64.pow(prec);
+    let y = x * scale as f64;
+    let whole = y.floor();
+    let d = y - whole;
+    let doubt = y * f64::EPSILON * 4.0 + f64::MIN_POSITIVE;
+    if !(x.is_sign_positive() && y < 1e15 && (d - 0.5).abs() > doubt) {
+        let _ = write!(out, "{x:0width$.p$}", p = prec as usize);
+        return;
+    }
+    let n = whole as u64 + u64::from(d > 0.5);
+    let int_digits = (n / scale).checked_ilog10().unwrap_or(0) as usize + 1;
+    let len = int_digits + 1 + prec as usize;
+    push_uint(
+        out,
+        n / scale,
+        (width.saturating_sub(len) + int_digits).max(1),
+    );
+    out.push('.');
+    push_uint(out, n % scale, prec as usize);
 }
 
 #[cfg(test)]
@@ -274,13 +333,66 @@ mod tests {
 
     #[test]
     fn nmea_coordinates_are_degrees_and_decimal_minutes() {
-        assert_eq!(
-            nmea_coord(36.132332, 2, 'N', 'S'),
-            ("3607.93992".to_string(), 'N')
-        );
-        assert_eq!(
-            nmea_coord(-97.081171, 3, 'E', 'W'),
-            ("09704.87026".to_string(), 'W')
-        );
+        let coord = |deg, width, pos, neg| {
+            let mut s = String::new();
+            push_nmea_coord(&mut s, deg, width, pos, neg);
+            s
+        };
+        assert_eq!(coord(36.132332, 2, 'N', 'S'), "3607.93992,N");
+        assert_eq!(coord(-97.081171, 3, 'E', 'W'), "09704.87026,W");
+        assert_eq!(coord(39.999_999_999, 2, 'N', 'S'), "4000.00000,N");
+    }
+
+    #[test]
+    fn fixed_decimals_are_the_formatters() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.25,
+            0.35,
+            2.5,
+            0.125,
+            1.005,
+            59.999_995,
+            9.999_95,
+            0.05,
+            1e15,
+            1e20,
+            -3.25,
+            f64::NAN,
+            f64::INFINITY,
+            7.0,
+        ];
+        // Knots, courses, altitudes and minutes as the feed meets them, and the
+        // neighbours of every tie at each precision.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            xs.extend([u * 60.0, u * 360.0, u * 400.0, u * 35_000.0 - 100.0]);
+        }
+        for k in 0..20_000u32 {
+            for p in [10.0, 100.0, 100_000.0] {
+                let tie = (f64::from(k) + 0.5) / p;
+                xs.extend([tie, f64::from_bits(tie.to_bits() + 1)]);
+                if tie > 0.0 {
+                    xs.push(f64::from_bits(tie.to_bits() - 1));
+                }
+            }
+        }
+        for x in xs {
+            for (prec, width) in [(1, 0), (2, 0), (5, 8), (5, 0), (1, 12)] {
+                let mut s = String::new();
+                push_fixed(&mut s, x, prec, width);
+                assert_eq!(s, format!("{x:0width$.p$}", p = prec as usize), "{x:e}");
+            }
+        }
+        for (v, width) in [(0, 2), (7, 2), (12, 2), (123, 2), (5, 3), (u64::MAX, 0)] {
+            let mut s = String::new();
+            push_uint(&mut s, v, width);
+            assert_eq!(s, format!("{v:0width$}"));
+        }
     }
 }
