@@ -12,7 +12,6 @@ use homeward_firmware::guidance::Waypoint;
 use homeward_firmware::params::Params;
 use homeward_firmware::phase::Phase;
 use homeward_firmware::storage::{save_params, MissionWriter, RamEeprom};
-use std::fmt::Write;
 use thiserror::Error;
 
 /// Anything that flies on GPS fixes.
@@ -56,7 +55,7 @@ pub struct FirmwareAutopilot {
     /// Every event the firmware raised, in order (phase changes, faults, waypoints).
     pub events: Vec<Event>,
     last_alt: Option<(f64, f32)>,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl FirmwareAutopilot {
@@ -101,7 +100,7 @@ impl FirmwareAutopilot {
             feed,
             events: Vec::new(),
             last_alt: None,
-            line: String::with_capacity(96),
+            line: Vec::with_capacity(96),
         };
         ap.drain_events();
         Ok(ap)
@@ -126,7 +125,7 @@ impl FirmwareAutopilot {
         let mut line = std::mem::take(&mut self.line);
         for rmc in [true, false] {
             line.clear();
-            line.push_str(if rmc { "$GPRMC," } else { "$GPGGA," });
+            line.extend_from_slice(if rmc { b"$GPRMC," } else { b"$GPGGA," });
             for (v, width) in [
                 ((utc / 360_000) % 24, 2),
                 ((utc / 6000) % 60, 2),
@@ -134,30 +133,30 @@ impl FirmwareAutopilot {
             ] {
                 push_uint(&mut line, v, width);
             }
-            line.push('.');
+            line.push(b'.');
             push_uint(&mut line, utc % 100, 2);
-            line.push_str(if rmc { ",A," } else { "," });
-            push_nmea_coord(&mut line, lat, 2, 'N', 'S');
-            line.push(',');
-            push_nmea_coord(&mut line, lon, 3, 'E', 'W');
+            line.extend_from_slice(if rmc { &b",A,"[..] } else { b"," });
+            push_nmea_coord(&mut line, lat, 2, b'N', b'S');
+            line.push(b',');
+            push_nmea_coord(&mut line, lon, 3, b'E', b'W');
             if rmc {
-                line.push(',');
+                line.push(b',');
                 push_fixed(&mut line, knots, 2, 0);
-                line.push(',');
+                line.push(b',');
                 push_fixed(&mut line, fix.course_deg, 1, 0);
-                line.push_str(",141226,,,A");
+                line.extend_from_slice(b",141226,,,A");
             } else {
-                line.push_str(",1,08,0.9,");
+                line.extend_from_slice(b",1,08,0.9,");
                 push_fixed(&mut line, fix.alt_m, 1, 0);
-                line.push_str(",M,0.0,M,,");
+                line.extend_from_slice(b",M,0.0,M,,");
             }
-            let sum = line.bytes().skip(1).fold(0u8, |a, b| a ^ b);
-            line.push('*');
+            let sum = line.iter().skip(1).fold(0u8, |a, b| a ^ b);
+            line.push(b'*');
             for nibble in [sum >> 4, sum & 0xf] {
-                line.push(char::from(b"0123456789ABCDEF"[usize::from(nibble)]));
+                line.push(b"0123456789ABCDEF"[usize::from(nibble)]);
             }
-            line.push_str("\r\n");
-            for b in line.bytes() {
+            line.extend_from_slice(b"\r\n");
+            for &b in &line {
                 if let Some(ev) = self.firmware.gps_byte(b, now) {
                     self.firmware.on_gps_event(ev);
                 }
@@ -232,7 +231,7 @@ fn round_half_away(x: f64) -> i64 {
 }
 
 /// `ddmm.mmmmm` / `dddmm.mmmmm`, a comma and the hemisphere letter.
-fn push_nmea_coord(out: &mut String, deg: f64, width: usize, pos: char, neg: char) {
+fn push_nmea_coord(out: &mut Vec<u8>, deg: f64, width: usize, pos: u8, neg: u8) {
     let a = deg.abs();
     let mut d = a.trunc();
     let mut minutes = (a - d) * 60.0;
@@ -242,12 +241,12 @@ fn push_nmea_coord(out: &mut String, deg: f64, width: usize, pos: char, neg: cha
     }
     push_uint(out, u64::from(d as u32), width);
     push_fixed(out, minutes, 5, 8);
-    out.push(',');
+    out.push(b',');
     out.push(if deg < 0.0 { neg } else { pos });
 }
 
 /// `v` in decimal, zero-padded to `width` digits.
-fn push_uint(out: &mut String, v: u64, width: usize) {
+fn push_uint(out: &mut Vec<u8>, v: u64, width: usize) {
     let mut digits = [0u8; 20];
     let (mut n, mut i) = (v, digits.len());
     loop {
@@ -259,23 +258,23 @@ fn push_uint(out: &mut String, v: u64, width: usize) {
         }
     }
     for _ in digits.len() - i..width {
-        out.push('0');
+        out.push(b'0');
     }
-    out.extend(digits[i..].iter().map(|&b| char::from(b)));
+    out.extend_from_slice(&digits[i..]);
 }
 
 /// `x` as `{x:0width$.prec$}` formats it (`prec` ≤ 9). Rust rounds the exact binary
 /// value, halves to even; `x`·10^prec in f64 is within half an ulp of that value, so
 /// when it is not within a few ulps of a half the rounding is decided here, and
 /// otherwise (and for negative or huge values) the formatter does it.
-fn push_fixed(out: &mut String, x: f64, prec: u32, width: usize) {
+fn push_fixed(out: &mut Vec<u8>, x: f64, prec: u32, width: usize) {
     let scale = 10u64.pow(prec);
     let y = x * scale as f64;
     let whole = y.floor();
     let d = y - whole;
     let doubt = y * f64::EPSILON * 4.0 + f64::MIN_POSITIVE;
     if !(x.is_sign_positive() && y < 1e15 && (d - 0.5).abs() > doubt) {
-        let _ = write!(out, "{x:0width$.p$}", p = prec as usize);
+        out.extend_from_slice(format!("{x:0width$.p$}", p = prec as usize).as_bytes());
         return;
     }
     let n = whole as u64 + u64::from(d > 0.5);
@@ -286,7 +285,7 @@ fn push_fixed(out: &mut String, x: f64, prec: u32, width: usize) {
         n / scale,
         (width.saturating_sub(len) + int_digits).max(1),
     );
-    out.push('.');
+    out.push(b'.');
     push_uint(out, n % scale, prec as usize);
 }
 
@@ -334,13 +333,13 @@ mod tests {
     #[test]
     fn nmea_coordinates_are_degrees_and_decimal_minutes() {
         let coord = |deg, width, pos, neg| {
-            let mut s = String::new();
+            let mut s = Vec::new();
             push_nmea_coord(&mut s, deg, width, pos, neg);
-            s
+            String::from_utf8(s).unwrap()
         };
-        assert_eq!(coord(36.132332, 2, 'N', 'S'), "3607.93992,N");
-        assert_eq!(coord(-97.081171, 3, 'E', 'W'), "09704.87026,W");
-        assert_eq!(coord(39.999_999_999, 2, 'N', 'S'), "4000.00000,N");
+        assert_eq!(coord(36.132332, 2, b'N', b'S'), "3607.93992,N");
+        assert_eq!(coord(-97.081171, 3, b'E', b'W'), "09704.87026,W");
+        assert_eq!(coord(39.999_999_999, 2, b'N', b'S'), "4000.00000,N");
     }
 
     #[test]
@@ -384,15 +383,16 @@ mod tests {
         }
         for x in xs {
             for (prec, width) in [(1, 0), (2, 0), (5, 8), (5, 0), (1, 12)] {
-                let mut s = String::new();
+                let mut s = Vec::new();
                 push_fixed(&mut s, x, prec, width);
-                assert_eq!(s, format!("{x:0width$.p$}", p = prec as usize), "{x:e}");
+                let want = format!("{x:0width$.p$}", p = prec as usize);
+                assert_eq!(s, want.as_bytes(), "{x:e}");
             }
         }
         for (v, width) in [(0, 2), (7, 2), (12, 2), (123, 2), (5, 3), (u64::MAX, 0)] {
-            let mut s = String::new();
+            let mut s = Vec::new();
             push_uint(&mut s, v, width);
-            assert_eq!(s, format!("{v:0width$}"));
+            assert_eq!(s, format!("{v:0width$}").as_bytes());
         }
     }
 }
