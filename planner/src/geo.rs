@@ -83,12 +83,41 @@ impl LocalFrame {
 
 /// Longitude wrapped into [−180, 180).
 pub fn wrap_lon_deg(lon_deg: f64) -> f64 {
-    (lon_deg + 180.0).rem_euclid(360.0) - 180.0
+    let x = lon_deg + 180.0;
+    // Already in range (nearly always), rem_euclid would return x itself: skip its fmod,
+    // which is most of a local-to-geographic conversion.
+    if (0.0..360.0).contains(&x) {
+        x - 180.0
+    } else {
+        x.rem_euclid(360.0) - 180.0
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrapping_skips_the_remainder_only_where_it_changes_nothing() {
+        let mut xs = vec![
+            -180.0,
+            180.0,
+            -180.000_000_000_000_03,
+            179.999_999_999_999_97,
+            -0.0,
+            0.0,
+            540.0,
+            -540.0,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        xs.extend((0..200_000).map(|k| k as f64 * 0.004_567 - 457.0));
+        for x in xs {
+            let want = (x + 180.0).rem_euclid(360.0) - 180.0;
+            assert_eq!(wrap_lon_deg(x).to_bits(), want.to_bits(), "{x}");
+        }
+    }
 
     #[test]
     fn one_degree_of_latitude_is_about_111_km() {

@@ -173,10 +173,21 @@ impl GpsReceiver {
             north_m: pos.x + self.err_n,
             east_m: pos.y + self.err_e,
             alt_m: alt,
-            course_deg: ve.atan2(vn).to_degrees().rem_euclid(360.0),
+            course_deg: course_deg(ve, vn),
             ground_speed_mps: (vn * vn + ve * ve).sqrt(),
             climb_mps: -vd,
         }
+    }
+}
+
+/// Course over ground, degrees clockwise from north in [0, 360): `rem_euclid(360.0)` of the
+/// atan2 angle without its fmod (the angle is within ±180°, where that is one addition).
+fn course_deg(east: f64, north: f64) -> f64 {
+    let c = east.atan2(north).to_degrees();
+    if c < 0.0 {
+        c + 360.0
+    } else {
+        c
     }
 }
 
@@ -199,6 +210,29 @@ mod tests {
         assert!((fix.course_deg - 270.0).abs() < 1e-9);
         assert!((fix.ground_speed_mps - 5.0).abs() < 1e-12);
         assert_eq!(fix.climb_mps, -2.0);
+    }
+
+    #[test]
+    fn course_is_the_wrapped_angle_bit_for_bit() {
+        let mut vs: Vec<(f64, f64)> = vec![
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (-0.0, -0.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (-1e-300, 5.0),
+            (-1e-300, -5.0),
+            (f64::NAN, 1.0),
+        ];
+        for k in 0..100_000 {
+            let a = k as f64 * 0.000_733;
+            vs.push((a.sin() * (1.0 + a), a.cos() * 3.0));
+        }
+        for (e, n) in vs {
+            let want = e.atan2(n).to_degrees().rem_euclid(360.0);
+            assert_eq!(course_deg(e, n).to_bits(), want.to_bits(), "{e} {n}");
+        }
     }
 
     #[test]

@@ -29,6 +29,11 @@ impl<W: ?Sized> PerturbedWind<'_, W> {
     /// The draw applied to one wind vector of the base field.
     #[inline]
     pub fn perturb(&self, w: Wind) -> Wind {
+        // A nil draw (the realistic preset's) gives the same vector, up to the sign of a
+        // zero component, without the square root and division of every model step.
+        if self.speed_bias_mps == 0.0 && self.sin_turn == 0.0 && self.cos_turn == 1.0 {
+            return w;
+        }
         // sqrt rather than hypot: no overflow risk at wind speeds, and hypot is slow.
         let speed = (w.east_mps * w.east_mps + w.north_mps * w.north_mps).sqrt();
         if speed == 0.0 {
@@ -69,6 +74,24 @@ mod tests {
         });
         let w = PerturbedWind::new(&base, 2.0, 90.0).wind_at(0.0, 0.0, 0.0, 0.0);
         assert!(w.east_mps.abs() < 1e-9 && (w.north_mps + 12.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_nil_draw_leaves_every_vector_as_the_full_computation_does() {
+        for k in 1..1000 {
+            let a = k as f64 * 0.37;
+            let w = Wind {
+                east_mps: a.sin() * 30.0,
+                north_mps: a.cos() * 0.01 * k as f64,
+            };
+            let base = ConstantWind(w);
+            let nil = PerturbedWind::new(&base, 0.0, 0.0).wind_at(0.0, 0.0, 0.0, 0.0);
+            // What the bias and rotation give for it: k = speed/speed = 1, cos 0 = 1.
+            let speed = (w.east_mps * w.east_mps + w.north_mps * w.north_mps).sqrt();
+            let full = speed / speed * (w.east_mps * 1.0 + w.north_mps * 0.0);
+            assert_eq!(nil, w);
+            assert_eq!(nil.east_mps, full);
+        }
     }
 
     #[test]
