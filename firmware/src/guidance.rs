@@ -310,8 +310,12 @@ impl Guidance {
                     self.integrator_deg = (self.integrator_deg
                         + p.get(Param::SteerKi) * heading_error_deg * dt_s)
                         .clamp(-i_max, i_max);
-                    (p.get(Param::SteerKp) * heading_error_deg + self.integrator_deg)
-                        .clamp(-steer_max, steer_max)
+                    let kp = if self.terminal_on {
+                        self.terminal.loop_gain_x() * p.get(Param::SteerKp)
+                    } else {
+                        p.get(Param::SteerKp)
+                    };
+                    (kp * heading_error_deg + self.integrator_deg).clamp(-steer_max, steer_max)
                 } else {
                     0.0
                 }

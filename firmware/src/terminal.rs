@@ -8,7 +8,9 @@
 //!   cannot be made up);
 //! - APPROACH: once the height left matches the shortest approach (a leg downwind past the
 //!   target, a half turn, 30 s into the wind), fly down that leg to the turn point, placed
-//!   anew every other fix so that the whole approach uses exactly the height left;
+//!   anew every other fix so that the whole approach uses exactly the height left; from here
+//!   on the course loop runs LOOP_GAIN_X faster, so that the leg and the half turn end where
+//!   they were planned;
 //! - FINAL: into the wind, steering the predicted touchdown point (position + ground
 //!   velocity × time to the ground) onto the target, not the bearing; height to spare is
 //!   flown off in S-turns across the final course, before the straight run in.
@@ -66,6 +68,14 @@ const TURN_SINK_X: f32 = 1.15;
 const HALF_TURN_X: f32 = 1.4;
 /// Pattern turns are flown this much wider than the tightest turn (the course loop lags).
 const PATTERN_RADIUS_X: f32 = 1.5;
+/// The approach's downwind leg runs this many turn radii beside the final course: the half
+/// turn onto final, flown by the course loop, ends about this far across (2 at the full
+/// rate throughout; the loop's slower tail widens it).
+const LEG_OFFSET_X: f32 = 2.4;
+/// From the approach on, the course loop runs at this multiple of STEER_KP: the downwind
+/// leg and the half turn end where they were planned, and the run in holds its line (at
+/// STEER_KP alone a course error halves in about 8 s).
+const LOOP_GAIN_X: f32 = 1.5;
 /// The racetrack's legs, in pattern radii: their usual length, and the longest a lap sized
 /// to use up the height to spare may have (a lap of legs 0 is a circle).
 const LAP_LEGS_X: f32 = 2.0;
@@ -181,7 +191,7 @@ impl Terminal {
         let (u, n, dir, r) = self.frame(va, par);
         let rp = PATTERN_RADIUS_X * r;
         let x = dot(p, u);
-        let off = dot(p, n) + 2.0 * r * dir;
+        let off = dot(p, n) + LEG_OFFSET_X * r * dir;
         if self.stage == Stage::Approach && x >= self.turn_at_m {
             self.stage = Stage::Final;
             self.weave = -dir;
@@ -189,7 +199,10 @@ impl Terminal {
         let want = match self.stage {
             Stage::Homing | Stage::Pattern => {
                 // Racetrack: its downwind end's centre r + rp upwind of the target, legs 2rp.
-                let c1 = add(scale(u, -(r + rp)), scale(n, -dir * (2.0 * r - rp)));
+                let c1 = add(
+                    scale(u, -(r + rp)),
+                    scale(n, -dir * (LEG_OFFSET_X * r - rp)),
+                );
                 let mut v = (0.0, 0.0);
                 let track = Racetrack {
                     c1,
@@ -241,9 +254,9 @@ impl Terminal {
 
     /// Revises the plan after a step (the AVR runs it in the main-loop pass after the servo
     /// is set): the wind axis while in the pattern, when to leave it, where to turn to final.
-    /// The downwind leg of the approach runs 2r to the left of the final course (a right half
-    /// turn from downwind ends 2r to the right; mirrored for left turns), on the racetrack's
-    /// downwind leg.
+    /// The downwind leg of the approach runs LEG_OFFSET_X·r to the left of the final course (a
+    /// right half turn from downwind ends that far to the right; mirrored for left turns), on
+    /// the racetrack's downwind leg.
     #[inline(never)]
     pub fn plan(&mut self, p: V2, h_m: f32, air: &AirNow, par: &Params) {
         let w = air.wind_below(h_m);
@@ -259,7 +272,7 @@ impl Terminal {
         }
         let va = air.airspeed_mps.max(1.0);
         let (u, n, dir, r) = self.frame(va, par);
-        let off = dot(p, n) + 2.0 * r * dir;
+        let off = dot(p, n) + LEG_OFFSET_X * r * dir;
         let omega = va / r;
         self.replan(
             dot(p, u),
@@ -284,10 +297,8 @@ impl Terminal {
         let u = self.axis;
         let half_turn_s = HALF_TURN_X * PI / omega;
         let w_along = dot(w, u);
-        let w_cross = dot(w, right(u));
-        // Upwind progress on final (crabbing against the cross wind); too slow to plan with
-        // below 1 m/s.
-        let v_final = (sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along).max(1.0);
+        // Too slow to plan with below 1 m/s.
+        let v_final = upwind_progress(va, w, u).max(1.0);
         let (iv_down, iv_final) = (1.0 / (va + w_along).max(1.0), 1.0 / v_final);
         let turn_min_m = v_final * FINAL_S - w_along * half_turn_s;
         let t_left_s = (1.0 - SPARE_FRAC) * h_m / s - TURN_SINK_X * half_turn_s;
@@ -351,8 +362,8 @@ impl Terminal {
             // Spare height is flown off before the straight run in (END_S), not spread over
             // it: the along-wind air speed that reaches a gate END_GATE_X·END_S of full-speed
             // flight before the target with that much time left.
-            let (w_along, w_cross) = (dot(w, u), dot(w, n));
-            let v_full = sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along;
+            let w_along = dot(w, u);
+            let v_full = upwind_progress(va, w, u);
             let t_gate = END_GATE_X * END_S;
             let gate_m = dot(p, u) - v_full * t_gate;
             let a_along = dot(a, u);
@@ -370,10 +381,32 @@ impl Terminal {
         *out = add(air_v, w);
     }
 
+    /// The course loop's gain as a multiple of STEER_KP (see LOOP_GAIN_X).
+    pub fn loop_gain_x(&self) -> f32 {
+        if self.stage >= Stage::Approach {
+            LOOP_GAIN_X
+        } else {
+            1.0
+        }
+    }
+
     /// The downwind unit vector the approach is planned on.
     pub fn axis(&self) -> V2 {
         self.axis
     }
+}
+
+/// Ground speed into the wind `w` at airspeed `va`, crabbing against its part across the
+/// downwind unit vector `u` (negative when the wind is the faster). The vectors are taken
+/// apart inline: 20 bytes of arguments would go on the stack (see `final_ground_velocity`).
+#[inline(always)]
+fn upwind_progress(va: f32, w: V2, u: V2) -> f32 {
+    crab_progress(va, dot(w, u), dot(w, right(u)))
+}
+
+#[inline(never)]
+fn crab_progress(va: f32, w_along: f32, w_cross: f32) -> f32 {
+    sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along
 }
 
 /// A racetrack: the segment from `c1` upwind (−`u`) by `len`, at distance `rp`, circled
@@ -442,11 +475,12 @@ mod tests {
         let p = Params::defaults();
         let a = air((0.0, 4.0));
         // Wind toward the east; the racetrack lies west (upwind) of the target, its
-        // downwind leg on the approach line 2r north (left of the wind: a right-hand
+        // downwind leg on the approach line LEG_OFFSET_X·r north (left of the wind: a right-hand
         // pattern), the upwind leg two pattern radii south of that.
         let r = a.airspeed_mps / (p.get(Param::TurnDps) * (PI / 180.0));
         let rp = PATTERN_RADIUS_X * r;
-        let (exit_leg, upwind_leg) = ((2.0 * r, -400.0), (2.0 * r - 2.0 * rp, -400.0));
+        let leg = LEG_OFFSET_X * r;
+        let (exit_leg, upwind_leg) = ((leg, -400.0), (leg - 2.0 * rp, -400.0));
         let lap_legs = |h_m: f32| {
             let mut t = Terminal::new();
             t.stage = Stage::Pattern;
@@ -464,7 +498,7 @@ mod tests {
         // Too little for another lap: leave at the downwind end of the exit leg.
         let mut t = Terminal::new();
         t.stage = Stage::Pattern;
-        t.plan((2.0 * r, -(r + rp) + 1.0), 300.0, &a, &p);
+        t.plan((leg, -(r + rp) + 1.0), 300.0, &a, &p);
         assert_eq!(t.stage, Stage::Approach);
     }
 
