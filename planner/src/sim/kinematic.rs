@@ -157,11 +157,12 @@ fn turned((s, c): (f64, f64), d: f64) -> (f64, f64) {
     (s2 * k, c2 * k)
 }
 
-/// √(ρ0/ρ) interpolated across a 20 m altitude band, refreshed when the vehicle leaves
-/// it: the US76 evaluation costs more than the rest of a kinematic step, and across
-/// 20 m the interpolation error is below 1e-6.
+/// √(ρ0/ρ) (true over equivalent airspeed) interpolated across a 20 m altitude band,
+/// refreshed when the vehicle leaves it: the US76 evaluation costs more than the rest of a
+/// kinematic step, and across 20 m the interpolation error is below 1e-6 (7e-5 in a band
+/// across a US76 layer boundary, where the lapse rate changes).
 #[derive(Debug, Clone, Copy)]
-struct DensityBand {
+pub(crate) struct DensityBand {
     lo_m: f64,
     hi_m: f64,
     f_lo: f64,
@@ -171,7 +172,7 @@ struct DensityBand {
 const BAND_M: f64 = 20.0;
 
 impl DensityBand {
-    fn around(alt_m: f64) -> Self {
+    pub(crate) fn around(alt_m: f64) -> Self {
         let hi_m = alt_m + 1.0;
         let lo_m = hi_m - BAND_M;
         let f = |z: f64| (RHO0 / density_clamped_kg_m3(z)).sqrt();
@@ -183,7 +184,7 @@ impl DensityBand {
         }
     }
 
-    fn factor(&mut self, alt_m: f64) -> f64 {
+    pub(crate) fn factor(&mut self, alt_m: f64) -> f64 {
         if !(self.lo_m..=self.hi_m).contains(&alt_m) {
             *self = DensityBand::around(alt_m);
         }
@@ -274,6 +275,29 @@ impl FlightModel for Kinematic {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_density_band_is_the_us76_airspeed_factor_to_a_millionth_within_a_layer() {
+        // Where the lapse rate changes (11, 20, 32 km geopotential) the band straddling
+        // the kink is off by up to 7e-5; elsewhere by less than a millionth.
+        let kinks: Vec<f64> = [11_000.0, 20_000.0, 32_000.0]
+            .into_iter()
+            .map(crate::atmosphere::geometric_m)
+            .collect();
+        // A descent from 35 km in steps of 0.7 m and one in 60 m jumps (each leaves the
+        // band).
+        for step_m in [0.7, 60.0] {
+            let mut band = DensityBand::around(35_000.0);
+            let mut z: f64 = 35_000.0;
+            while z > 0.0 {
+                let exact = (RHO0 / density_clamped_kg_m3(z)).sqrt();
+                let err = (band.factor(z) / exact - 1.0).abs();
+                let near_kink = kinks.iter().any(|k| (z - k).abs() < BAND_M);
+                assert!(err < if near_kink { 1e-4 } else { 1e-6 }, "{z}: {err:e}");
+                z -= step_m;
+            }
+        }
+    }
 
     #[test]
     fn small_turns_add_up_to_the_exact_rotation() {
