@@ -162,7 +162,7 @@ fn turned((s, c): (f64, f64), d: f64) -> (f64, f64) {
 /// kinematic step, and across 20 m the interpolation error is below 1e-6 (7e-5 in a band
 /// across a US76 layer boundary, where the lapse rate changes).
 #[derive(Debug, Clone, Copy)]
-struct DensityBand {
+pub(crate) struct DensityBand {
     lo_m: f64,
     hi_m: f64,
     f_lo: f64,
@@ -172,7 +172,7 @@ struct DensityBand {
 const BAND_M: f64 = 20.0;
 
 impl DensityBand {
-    fn around(alt_m: f64) -> Self {
+    pub(crate) fn around(alt_m: f64) -> Self {
         let hi_m = alt_m + 1.0;
         let lo_m = hi_m - BAND_M;
         let f = |z: f64| (RHO0 / density_clamped_kg_m3(z)).sqrt();
@@ -184,7 +184,7 @@ impl DensityBand {
         }
     }
 
-    fn factor(&mut self, alt_m: f64) -> f64 {
+    pub(crate) fn factor(&mut self, alt_m: f64) -> f64 {
         if !(self.lo_m..=self.hi_m).contains(&alt_m) {
             *self = DensityBand::around(alt_m);
         }

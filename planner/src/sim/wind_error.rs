@@ -13,9 +13,9 @@
 //! L = 1750 ft; linear between; σ tapers to a third of `aloft` from 10 km to 15 km (the
 //! stratosphere is calm).
 
+use super::kinematic::DensityBand;
 use super::perturbed_wind::PerturbedWind;
 use super::random::{normal, normal_pair};
-use crate::atmosphere::density_clamped_kg_m3;
 use crate::geo::{LocalFrame, Ne};
 use crate::units::M_PER_FT;
 use crate::wind::{Wind, WindField, WindProfile};
@@ -113,6 +113,9 @@ const GUST_STEP_S: f64 = 0.5;
 /// current interval).
 struct GustState {
     rng: ChaCha8Rng,
+    /// The true-airspeed factor at the vehicle's height, from a band as in the kinematic
+    /// model (the US76 density at every sample cost about a tenth of a run's time).
+    tas_factor: DensityBand,
     t0_s: f64,
     x0: (f64, f64),
     x1: (f64, f64),
@@ -142,6 +145,7 @@ impl DrydenGusts {
             eas_mps,
             state: RefCell::new(GustState {
                 rng,
+                tas_factor: DensityBand::around(ground_alt_m),
                 t0_s: f64::NEG_INFINITY,
                 x0,
                 x1,
@@ -158,7 +162,7 @@ impl DrydenGusts {
             s.t0_s = t_s;
         }
         if t_s >= s.t0_s + GUST_STEP_S {
-            let tas = self.eas_mps * (1.225 / density_clamped_kg_m3(alt_m)).sqrt();
+            let tas = self.eas_mps * s.tas_factor.factor(alt_m);
             let phi = (-GUST_STEP_S * tas.max(1.0) / length).exp();
             let k = (1.0 - phi * phi).sqrt();
             while t_s >= s.t0_s + GUST_STEP_S {
