@@ -49,9 +49,13 @@ for t in "${targets[@]}"; do
   echo "== $t: ${seconds} s, one job"
   [ "$t" = grib2 ] && max=$((8 << 20)) || max=8192
   # One process, one job (no -jobs: that would fork workers and log to fuzz-N.log).
+  # A crash is a new file in the artifacts: older ones (kept there after their fix) are not.
+  stamp="$work/artifacts/$t.start"
+  touch "$stamp"
   cargo +nightly fuzz run --fuzz-dir fuzz -s none --target-dir "$work/build" "$t" "$corpus" -- \
     -max_total_time="$seconds" -max_len="$max" -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$work/artifacts/$t/" -print_final_stats=1 2>&1 \
     | grep -E "^(#[0-9]+ +(INITED|DONE)|stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb)|==[0-9]+==|SUMMARY|thread .* panicked|Test unit written|.*deadly signal)" || true
-  [ -z "$(ls -A "$work/artifacts/$t")" ] || { echo "$t: crash in $work/artifacts/$t" >&2; exit 1; }
+  new="$(find "$work/artifacts/$t" -type f -newer "$stamp")"
+  [ -z "$new" ] || { echo "$t: crash: $new" >&2; exit 1; }
 done
