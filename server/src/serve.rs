@@ -4,7 +4,7 @@ use anyhow::Context;
 use homeward_wire::ConsoleConfig;
 use tracing::info;
 
-use crate::api::state::{Autopilot, Fanout, Tiles, Wind};
+use crate::api::state::{Autopilot, Tiles, Wind};
 use crate::api::{self, AppState};
 use crate::auth::Token;
 use crate::config::ServeConfig;
@@ -15,7 +15,6 @@ use crate::links::health::Health;
 use crate::links::runner::{self, LinkContext};
 use crate::links::serial::{SerialSpec, DEFAULT_BAUD};
 use crate::links::sources::{LinkPlan, TrackerSpec};
-use crate::links::thread::IngestThread;
 use crate::links::transport::Transport;
 use crate::links::CurrentFlight;
 use crate::live::Hub;
@@ -94,16 +93,14 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             p.link
         );
     }
-    // The links run on their own thread, so that reads never delay a fix (issue 16 item 4).
-    let ingest = IngestThread::start().context("cannot start the ingest thread")?;
     for p in plans {
-        ingest.spawn(runner::run(p.link, p.transport, p.codec, ctx.clone(), None));
+        tokio::spawn(runner::run(p.link, p.transport, p.codec, ctx.clone(), None));
     }
     let uplink = match autopilot_spec {
         Some(spec) => {
             let (uplink, rx) = Uplink::new();
             let codec = uplink.codec();
-            ingest.spawn(runner::run(
+            tokio::spawn(runner::run(
                 link::AUTOPILOT,
                 Transport::Serial(spec),
                 codec,
@@ -154,7 +151,6 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
         tracks: Default::default(),
         document: Default::default(),
         tiles: Tiles(tiles),
-        fanout: Fanout(ingest.handle()),
         console: ConsoleConfig {
             tile_url: cfg.tile_url.clone(),
             offline_tiles: tiles_configured,
@@ -190,8 +186,6 @@ pub async fn serve(cfg: ServeConfig, allowed_hosts: Vec<String>) -> anyhow::Resu
             let _ = tokio::signal::ctrl_c().await;
         })
         .await?;
-    // The links stop after the last request: an upload in progress could still write.
-    drop(ingest);
     Ok(())
 }
 

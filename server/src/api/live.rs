@@ -11,7 +11,6 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::access::{check_origin, AllowedHosts};
-use super::state::Fanout;
 use super::AppState;
 use crate::links::health::Health;
 use crate::live::Hub;
@@ -31,7 +30,6 @@ async fn upgrade(
     State(hub): State<Hub>,
     State(health): State<Health>,
     State(allowed): State<AllowedHosts>,
-    State(fanout): State<Fanout>,
 ) -> Response {
     if let Err(refused) = check_origin(&headers, &allowed) {
         return refused;
@@ -39,9 +37,7 @@ async fn upgrade(
     // Subscribed before the snapshot is taken, so no change falls between the two.
     let rx = hub.subscribe();
     let links = health.all();
-    ws.on_upgrade(move |socket| async move {
-        drop(fanout.0.spawn(forward(socket, links, rx)));
-    })
+    ws.on_upgrade(move |socket| forward(socket, links, rx))
 }
 
 /// Sends each link's health as it is now (a console that connects or reconnects knows at once

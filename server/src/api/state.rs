@@ -89,11 +89,4 @@ pub struct AppState {
     pub tracks: TrackCache,
     /// Set by [`super::router`] from the routers it builds.
     pub document: Document,
-    /// Where each console's live stream runs.
-    pub fanout: Fanout,
 }
-
-/// Where each console's live stream runs: the ingest thread, beside the links that publish
-/// (a fix goes out when it is stored, not at the HTTP runtime's next free turn).
-#[derive(Clone)]
-pub struct Fanout(pub tokio::runtime::Handle);

@@ -1,8 +1,7 @@
 //! Links: the devices and feeds the ground station reads — trackers (NMEA 0183, APRS over
 //! KISS/TNC2/APRS-IS, UKHAS, payload summaries), the chase car's GPS and the autopilot
 //! (MAVLink 2). One runner owns each, reopens it with backoff when it goes
-//! away, stores every byte raw before decoding, and publishes what was stored. They all run
-//! on the ingest thread ([`thread`]), apart from the HTTP runtime.
+//! away, stores every byte raw before decoding, and publishes what was stored.
 
 pub mod autopilot;
 pub mod health;
@@ -10,7 +9,6 @@ pub mod runner;
 pub mod serial;
 pub mod sources;
 pub mod spool;
-pub mod thread;
 pub mod transport;
 
 use std::sync::Arc;
