@@ -548,7 +548,16 @@ async fn a_night_chase_on_a_phone_follows_the_payload_with_distances_and_alerts(
         payload["lat"].as_f64().unwrap(),
         payload["lon"].as_f64().unwrap(),
     );
-    assert!(geo.starts_with(&format!("geo:{lat:.2}")), "{payload}");
+    // Compared as numbers: a prefix of the rounded latitude fails whenever it rounds up.
+    let geo_ll: Vec<f64> = geo
+        .trim_start_matches("geo:")
+        .split(',')
+        .map(|p| p.parse().unwrap())
+        .collect();
+    assert!(
+        (geo_ll[0] - lat).abs() < 1e-5 && (geo_ll[1] - lon).abs() < 1e-5,
+        "{payload}"
+    );
     let panel_text = payload["panel"].as_str().unwrap();
     let parsed: Vec<f64> = panel_text.split(", ").map(|p| p.parse().unwrap()).collect();
     assert!(
