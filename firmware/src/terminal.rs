@@ -297,8 +297,8 @@ impl Terminal {
         let u = self.axis;
         let half_turn_s = HALF_TURN_X * PI / omega;
         let w_along = dot(w, u);
-        // Too slow to plan with below 1 m/s.
-        let v_final = upwind_progress(va, w, u).max(1.0);
+        // Upwind progress on final; too slow to plan with below 1 m/s.
+        let v_final = upwind_progress(va, w_along, dot(w, right(u))).max(1.0);
         let (iv_down, iv_final) = (1.0 / (va + w_along).max(1.0), 1.0 / v_final);
         let turn_min_m = v_final * FINAL_S - w_along * half_turn_s;
         let t_left_s = (1.0 - SPARE_FRAC) * h_m / s - TURN_SINK_X * half_turn_s;
@@ -363,7 +363,7 @@ impl Terminal {
             // it: the along-wind air speed that reaches a gate END_GATE_X·END_S of full-speed
             // flight before the target with that much time left.
             let w_along = dot(w, u);
-            let v_full = upwind_progress(va, w, u);
+            let v_full = upwind_progress(va, w_along, dot(w, n));
             let t_gate = END_GATE_X * END_S;
             let gate_m = dot(p, u) - v_full * t_gate;
             let a_along = dot(a, u);
@@ -396,16 +396,10 @@ impl Terminal {
     }
 }
 
-/// Ground speed into the wind `w` at airspeed `va`, crabbing against its part across the
-/// downwind unit vector `u` (negative when the wind is the faster). The vectors are taken
-/// apart inline: 20 bytes of arguments would go on the stack (see `final_ground_velocity`).
-#[inline(always)]
-fn upwind_progress(va: f32, w: V2, u: V2) -> f32 {
-    crab_progress(va, dot(w, u), dot(w, right(u)))
-}
-
+/// Ground speed into a wind of `w_along` (downwind) and `w_cross` at airspeed `va`,
+/// crabbing against the cross wind (negative when the wind is the faster).
 #[inline(never)]
-fn crab_progress(va: f32, w_along: f32, w_cross: f32) -> f32 {
+fn upwind_progress(va: f32, w_along: f32, w_cross: f32) -> f32 {
     sqrt((va * va - w_cross * w_cross).max(0.0)) - w_along
 }
 
