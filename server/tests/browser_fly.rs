@@ -77,8 +77,9 @@ const MISSING_GLYPHS: &str = "const c = document.createElement('canvas'); c.widt
       const none = draw('\\u{10FFFD}', font); \
       for (const ch of Array.from(b.textContent.trim())) { \
         if (ch.trim() && draw(ch, font) === none) out.push(b.id + ' ' + ch); } } \
-    return { missing: out, mute: document.getElementById('mute').textContent.trim(), \
-      pressed: document.getElementById('mute').getAttribute('aria-pressed') };";
+    const m = document.getElementById('mute'); \
+    if (!m) return { missing: out, mute: '', pressed: null }; \
+    return { missing: out, mute: m.textContent.trim(), pressed: m.getAttribute('aria-pressed') };";
 
 #[tokio::test(flavor = "multi_thread")]
 async fn the_header_buttons_draw_with_the_fonts_a_machine_without_emoji_has() {
